@@ -1,0 +1,201 @@
+//! Execution of validated programs.
+//!
+//! The executor is a loop over instructions with a stack of shared values (`Arc`, so a stored
+//! value and its loads share one buffer) and a bank of slots. Values are freed as soon as their
+//! last reference goes: `take` empties a slot, an operator consumes its inputs, and an operator
+//! whose input is not shared writes into that input's buffer instead of allocating a new one.
+//!
+//! An [`Observer`] sees every instruction: graph-core's cached evaluator uses it to substitute
+//! cached results for unchanged nodes and to report progress; the intro player uses none.
+
+use alloc::sync::Arc;
+use alloc::vec;
+use alloc::vec::Vec;
+use core::sync::atomic::AtomicBool;
+
+use crate::bytecode::Instr;
+use crate::field::Value;
+use crate::ops::{self, OpCtx};
+use crate::par::Par;
+use crate::validate::ValidatedProgram;
+
+/// Why execution stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ExecError {
+    /// Byte offset of the instruction that failed.
+    pub offset: u32,
+    pub kind: ExecErrorKind,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExecErrorKind {
+    /// The allocator refused a buffer (the runtime never aborts on out-of-memory).
+    OutOfMemory,
+    /// The cancellation flag was set.
+    Cancelled,
+}
+
+impl core::fmt::Display for ExecError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self.kind {
+            ExecErrorKind::OutOfMemory => write!(f, "byte {}: out of memory", self.offset),
+            ExecErrorKind::Cancelled => write!(f, "byte {}: cancelled", self.offset),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for ExecError {}
+
+impl From<crate::par::Cancelled> for ExecError {
+    fn from(_: crate::par::Cancelled) -> Self {
+        ExecError {
+            offset: 0,
+            kind: ExecErrorKind::Cancelled,
+        }
+    }
+}
+
+/// Watches (and may short-cut) execution, instruction by instruction.
+pub trait Observer {
+    /// Before operator instruction `index` runs: a value to use instead of computing it. It must
+    /// be what the instruction would compute (graph-core keys its cache on everything that can
+    /// change the result).
+    fn cached(&mut self, index: usize) -> Option<Arc<Value>> {
+        let _ = index;
+        None
+    }
+
+    /// After operator instruction `index` produced `value` (computed or cached).
+    fn produced(&mut self, index: usize, value: &Arc<Value>) {
+        let _ = (index, value);
+    }
+
+    /// After each instruction: `done` of `total` instructions have run.
+    fn progress(&mut self, done: usize, total: usize) {
+        let _ = (done, total);
+    }
+}
+
+/// An observer that does nothing.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoObserver;
+
+impl Observer for NoObserver {}
+
+/// Runs validated programs. Results do not depend on the thread count.
+#[derive(Clone, Copy, Debug)]
+pub struct Executor {
+    threads: usize,
+}
+
+impl Default for Executor {
+    fn default() -> Self {
+        Executor { threads: 1 }
+    }
+}
+
+impl Executor {
+    /// An executor on one thread.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// An executor that splits operators over `threads` threads (with the `std` feature; without
+    /// it everything runs on the calling thread).
+    pub fn with_threads(threads: usize) -> Self {
+        Executor {
+            threads: threads.max(1),
+        }
+    }
+
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Runs the program and returns its outputs in order.
+    pub fn run(&self, program: &ValidatedProgram) -> Result<Vec<Value>, ExecError> {
+        self.run_observed(program, &mut NoObserver, None)
+    }
+
+    /// Runs the program under an observer, stopping early when `cancel` is set.
+    pub fn run_observed(
+        &self,
+        program: &ValidatedProgram,
+        observer: &mut dyn Observer,
+        cancel: Option<&AtomicBool>,
+    ) -> Result<Vec<Value>, ExecError> {
+        let p = program.program();
+        let par = Par {
+            threads: self.threads,
+            cancel,
+        };
+        let mut stack: Vec<Arc<Value>> = Vec::new();
+        let mut slots: Vec<Option<Arc<Value>>> = vec![None; 256];
+        let mut outputs = Vec::new();
+        let total = p.instrs.len();
+        for (index, instr) in p.instrs.iter().enumerate() {
+            let offset = p.offsets[index];
+            let at = |mut e: ExecError| {
+                e.offset = offset;
+                e
+            };
+            if par.is_cancelled() {
+                return Err(ExecError {
+                    offset,
+                    kind: ExecErrorKind::Cancelled,
+                });
+            }
+            match *instr {
+                Instr::Size { .. } => {}
+                Instr::Output => {
+                    // Validation guarantees the stack is not empty here.
+                    if let Some(v) = stack.pop() {
+                        outputs.push(Arc::try_unwrap(v).unwrap_or_else(|shared| (*shared).clone()));
+                    }
+                }
+                Instr::Store(s) => slots[usize::from(s)] = stack.last().cloned(),
+                Instr::Load(s) => stack.extend(slots[usize::from(s)].clone()),
+                Instr::Take(s) => stack.extend(slots[usize::from(s)].take()),
+                Instr::Op { op, present, .. } => {
+                    let def = &ops::OPS[usize::from(op)];
+                    let (here, wanted) = def.present_inputs(present);
+                    let mut inputs: [Option<Arc<Value>>; 8] = Default::default();
+                    let mut popped = stack.drain(stack.len() - wanted..);
+                    for (slot, here) in inputs.iter_mut().zip(here) {
+                        if here {
+                            *slot = popped.next();
+                        }
+                    }
+                    drop(popped);
+                    let value = match observer.cached(index) {
+                        Some(v) => v,
+                        None => {
+                            let Some(out) = program.instr_type(index) else {
+                                unreachable!("validated op has a type")
+                            };
+                            let mut ctx = OpCtx {
+                                params: p.params(instr),
+                                inputs: &mut inputs[..def.inputs.len()],
+                                out,
+                                par,
+                            };
+                            let value = (def.run)(&mut ctx).map_err(at)?;
+                            debug_assert_eq!(
+                                value.value_type(),
+                                out,
+                                "{} returned another type than it inferred",
+                                def.name
+                            );
+                            Arc::new(value)
+                        }
+                    };
+                    observer.produced(index, &value);
+                    stack.push(value);
+                }
+            }
+            observer.progress(index + 1, total);
+        }
+        Ok(outputs)
+    }
+}

@@ -1,0 +1,268 @@
+//! Fields (1D/2D/3D arrays of 1–4 `f32` channels), cube maps, and their static types.
+//!
+//! Layout: row-major, first axis fastest, channels interleaved per sample, so sample `(x, y, z)`
+//! channel `c` is at `((z·h + y)·w + x)·channels + c` (thesis eq. 3.1 with the channel innermost).
+//! Interleaved channels were chosen over planar ones because every exporter and the GPU want them,
+//! and because most operators treat the channels of a sample together.
+
+use alloc::vec::Vec;
+
+/// Largest channel count of a field.
+pub const MAX_CHANNELS: u8 = 4;
+
+/// The shape of a field: how many axes it has, its size along each axis (1 for unused axes) and
+/// its channel count.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Shape {
+    /// 1, 2 or 3.
+    pub dims: u8,
+    /// Samples along x, y, z; the axes past `dims` are 1.
+    pub size: [u32; 3],
+    /// 1 ..= 4.
+    pub channels: u8,
+}
+
+impl Shape {
+    /// A shape with `dims` axes of the given sizes; sizes of unused axes are forced to 1.
+    pub const fn new(dims: u8, size: [u32; 3], channels: u8) -> Self {
+        let mut size = size;
+        if dims < 3 {
+            size[2] = 1;
+        }
+        if dims < 2 {
+            size[1] = 1;
+        }
+        Shape {
+            dims,
+            size,
+            channels,
+        }
+    }
+
+    /// A 2D shape.
+    pub const fn d2(width: u32, height: u32, channels: u8) -> Self {
+        Self::new(2, [width, height, 1], channels)
+    }
+
+    /// The same shape with another channel count.
+    pub const fn with_channels(self, channels: u8) -> Self {
+        Shape { channels, ..self }
+    }
+
+    pub const fn width(&self) -> u32 {
+        self.size[0]
+    }
+
+    pub const fn height(&self) -> u32 {
+        self.size[1]
+    }
+
+    pub const fn depth(&self) -> u32 {
+        self.size[2]
+    }
+
+    /// Samples (w·h·d), or `None` on overflow.
+    pub fn samples(&self) -> Option<u64> {
+        u64::from(self.size[0])
+            .checked_mul(u64::from(self.size[1]))?
+            .checked_mul(u64::from(self.size[2]))
+    }
+
+    /// Values (samples · channels), or `None` on overflow.
+    pub fn values(&self) -> Option<u64> {
+        self.samples()?.checked_mul(u64::from(self.channels))
+    }
+
+    /// Bytes of the `f32` data, or `None` on overflow.
+    pub fn bytes(&self) -> Option<u64> {
+        self.values()?.checked_mul(4)
+    }
+
+    /// Number of rows (h·d): the unit of parallel work.
+    pub fn rows(&self) -> usize {
+        self.size[1] as usize * self.size[2] as usize
+    }
+
+    /// Values in one row (w·channels).
+    pub fn row_len(&self) -> usize {
+        self.size[0] as usize * self.channels as usize
+    }
+
+    /// Whether `self` and `other` have the same axes and sizes (channels may differ).
+    pub fn same_grid(&self, other: &Shape) -> bool {
+        self.dims == other.dims && self.size == other.size
+    }
+}
+
+/// What kind of value an operand is. Channel counts and sizes are part of [`ValueType`], not of
+/// the kind, so one pin colour serves every field.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Kind {
+    /// A 1D, 2D or 3D field.
+    Field,
+    /// A cube map: six square faces (+X, −X, +Y, −Y, +Z, −Z), stored as a 3D field `n × n × 6`.
+    Cube,
+}
+
+/// The static type of a value: known exactly at validation time, before anything is allocated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ValueType {
+    pub kind: Kind,
+    pub shape: Shape,
+}
+
+impl ValueType {
+    pub const fn field(shape: Shape) -> Self {
+        ValueType {
+            kind: Kind::Field,
+            shape,
+        }
+    }
+
+    /// A cube map whose faces are `face × face` with `channels` channels.
+    pub const fn cube(face: u32, channels: u8) -> Self {
+        ValueType {
+            kind: Kind::Cube,
+            shape: Shape::new(3, [face, face, 6], channels),
+        }
+    }
+}
+
+/// An allocation that the allocator refused (the runtime never aborts on out-of-memory).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AllocError;
+
+/// Allocates `len` zeroed floats, or fails without aborting.
+pub fn try_zeroed(len: usize) -> Result<Vec<f32>, AllocError> {
+    let mut data = Vec::new();
+    data.try_reserve_exact(len).map_err(|_| AllocError)?;
+    data.resize(len, 0.0);
+    Ok(data)
+}
+
+/// An owned field.
+#[derive(Clone, PartialEq)]
+pub struct Field {
+    shape: Shape,
+    data: Vec<f32>,
+}
+
+impl core::fmt::Debug for Field {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Field")
+            .field("shape", &self.shape)
+            .field("len", &self.data.len())
+            .finish()
+    }
+}
+
+impl Field {
+    /// A zero-filled field; `Err` if the size overflows or the allocator refuses.
+    pub fn try_new(shape: Shape) -> Result<Self, AllocError> {
+        let len = usize::try_from(shape.values().ok_or(AllocError)?).map_err(|_| AllocError)?;
+        Ok(Field {
+            shape,
+            data: try_zeroed(len)?,
+        })
+    }
+
+    /// Wraps `data`; `None` if its length does not match the shape.
+    pub fn from_vec(shape: Shape, data: Vec<f32>) -> Option<Self> {
+        (shape.values()? == data.len() as u64).then_some(Field { shape, data })
+    }
+
+    pub fn shape(&self) -> Shape {
+        self.shape
+    }
+
+    pub fn data(&self) -> &[f32] {
+        &self.data
+    }
+
+    pub fn data_mut(&mut self) -> &mut [f32] {
+        &mut self.data
+    }
+
+    pub fn into_vec(self) -> Vec<f32> {
+        self.data
+    }
+
+    /// The values of row `row` (rows are numbered `y + z·h`).
+    pub fn row(&self, row: usize) -> &[f32] {
+        let len = self.shape.row_len();
+        &self.data[row * len..(row + 1) * len]
+    }
+
+    /// Index of the first value of sample `(x, y, z)`, each coordinate wrapped into the field.
+    #[inline]
+    pub fn index_wrapped(&self, x: i64, y: i64, z: i64) -> usize {
+        let [w, h, d] = self.shape.size.map(i64::from);
+        let (x, y, z) = (x.rem_euclid(w), y.rem_euclid(h), z.rem_euclid(d));
+        (((z * h + y) * w + x) as usize) * self.shape.channels as usize
+    }
+
+    /// Channel `c` of sample `(x, y, z)`, wrapped (thesis §3.5.3: `i' = ((i % r) + r) % r`).
+    #[inline]
+    pub fn at(&self, x: i64, y: i64, z: i64, c: usize) -> f32 {
+        self.data[self.index_wrapped(x, y, z) + c]
+    }
+
+    /// Channel 0 of the field as grey, or the Rec. 709 luma of its RGB when it has 3 or 4 channels.
+    /// Inputs that expect a grey field read colour fields this way.
+    pub fn grey_at(&self, index: usize) -> f32 {
+        let s = &self.data[index..];
+        if self.shape.channels >= 3 {
+            luma(s[0], s[1], s[2])
+        } else {
+            s[0]
+        }
+    }
+}
+
+/// Rec. 709 luma, the grey value of a colour.
+#[inline]
+pub fn luma(r: f32, g: f32, b: f32) -> f32 {
+    0.2126 * r + 0.7152 * g + 0.0722 * b
+}
+
+/// A runtime value: what sits on the stack, in slots and in the outputs.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    Field(Field),
+    /// Six faces `n × n`, stored as a field of shape `n × n × 6`.
+    Cube(Field),
+}
+
+impl Value {
+    pub fn kind(&self) -> Kind {
+        match self {
+            Value::Field(_) => Kind::Field,
+            Value::Cube(_) => Kind::Cube,
+        }
+    }
+
+    /// The field behind the value (a cube map's six faces as one `n × n × 6` field).
+    pub fn field(&self) -> &Field {
+        match self {
+            Value::Field(f) | Value::Cube(f) => f,
+        }
+    }
+
+    pub fn into_field(self) -> Field {
+        match self {
+            Value::Field(f) | Value::Cube(f) => f,
+        }
+    }
+
+    pub fn value_type(&self) -> ValueType {
+        ValueType {
+            kind: self.kind(),
+            shape: self.field().shape(),
+        }
+    }
+
+    /// Bytes of the data this value holds.
+    pub fn bytes(&self) -> usize {
+        self.field().data().len() * 4
+    }
+}

@@ -1,0 +1,485 @@
+//! Per-sample operators: combining fields (T4), the colour gradient (T1) and the value utilities.
+//!
+//! Channel rules, stated once. A field with four channels is RGBA, and its alpha is not a colour:
+//! invert and remap leave it alone, and the arithmetic operators (add, subtract, multiply, min,
+//! max) take their output alpha from the first input that has one. When two inputs have different
+//! channel counts the output has the larger one; a grey input applies to every colour channel and a
+//! missing alpha is 1 (see [`expand`]). Inputs that are read as grey (masks, compose) take the
+//! Rec. 709 luma of a colour field.
+//!
+//! Every kernel writes into its first input's buffer when no other value shares it, so a chain of
+//! per-sample operators allocates nothing.
+
+#[cfg(test)]
+use crate::codec;
+use crate::exec::ExecError;
+use crate::field::{Field, Value, ValueType, luma};
+
+use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError};
+
+/// Channel `c` of sample `s` of a field with `channels` channels, seen as a field of more
+/// channels: grey repeats into every colour channel, a missing alpha (channel 3) is 1, any other
+/// missing channel is 0.
+#[inline]
+pub fn expand(s: &[f32], channels: usize, c: usize) -> f32 {
+    if c < channels {
+        s[c]
+    } else if c == 3 {
+        1.0
+    } else if channels == 1 {
+        s[0]
+    } else {
+        0.0
+    }
+}
+
+fn same_grid(a: &ValueType, b: &ValueType, input: u8) -> Result<(), TypeError> {
+    if a.shape.same_grid(&b.shape) {
+        Ok(())
+    } else {
+        Err(TypeError::GridMismatch { input })
+    }
+}
+
+pub fn infer_constant(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
+    Ok(Inferred::new(
+        ValueType::field(ctx.size()?.with_channels(4)),
+        1,
+    ))
+}
+
+pub fn infer_same(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
+    Ok(Inferred::new(ctx.input(0)?, 1))
+}
+
+pub fn infer_gradient(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
+    let t = ctx.input(0)?;
+    // The lookup table: 1021 RGBA entries.
+    let mut inferred = Inferred::new(ValueType::field(t.shape.with_channels(4)), 2);
+    inferred.scratch_bytes = (LUT_SIZE as u64 + 1) * 16;
+    Ok(inferred)
+}
+
+pub fn infer_extract(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
+    Ok(Inferred::new(
+        ValueType::field(ctx.input(0)?.shape.with_channels(1)),
+        1,
+    ))
+}
+
+pub fn infer_compose(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
+    let present: alloc::vec::Vec<(usize, ValueType)> = ctx
+        .inputs
+        .iter()
+        .enumerate()
+        .filter_map(|(i, t)| t.map(|t| (i, t)))
+        .collect();
+    let Some(&(_, first)) = present.first() else {
+        return Err(TypeError::MissingInput { input: 0 });
+    };
+    for &(i, t) in &present {
+        same_grid(&first, &t, i as u8)?;
+    }
+    let channels = present.last().map_or(1, |(i, _)| i + 1) as u8;
+    Ok(Inferred::new(
+        ValueType::field(first.shape.with_channels(channels)),
+        2,
+    ))
+}
+
+pub fn infer_binary(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
+    let (a, b) = (ctx.input(0)?, ctx.input(1)?);
+    same_grid(&a, &b, 1)?;
+    let channels = a.shape.channels.max(b.shape.channels);
+    Ok(Inferred::new(
+        ValueType::field(a.shape.with_channels(channels)),
+        1,
+    ))
+}
+
+pub fn infer_mix(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
+    let inferred = infer_binary(ctx)?;
+    same_grid(&ctx.input(0)?, &ctx.input(2)?, 2)?;
+    Ok(inferred)
+}
+
+/// Constant colour: every sample is the RGBA colour (T4 utility).
+pub fn run_constant(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
+    let colour = Params::new(ctx.params).rgba();
+    let mut out = ctx.alloc_out()?;
+    let row_len = out.shape().row_len();
+    ctx.par.rows(out.data_mut(), row_len, |_, row| {
+        for s in row.chunks_exact_mut(4) {
+            s.copy_from_slice(&colour);
+        }
+    })?;
+    Ok(ctx.wrap(out))
+}
+
+/// Applies `f` to every colour channel in place; alpha (channel 3 of 4) is kept.
+fn per_colour_channel(
+    ctx: &mut OpCtx<'_>,
+    f: impl Fn(f32) -> f32 + Sync,
+) -> Result<Value, ExecError> {
+    let mut out = ctx.take_field(0)?;
+    let shape = out.shape();
+    let row_len = shape.row_len();
+    if shape.channels == 4 {
+        ctx.par.rows(out.data_mut(), row_len, |_, row| {
+            for s in row.chunks_exact_mut(4) {
+                s[0] = f(s[0]);
+                s[1] = f(s[1]);
+                s[2] = f(s[2]);
+            }
+        })?;
+    } else {
+        ctx.par.rows(out.data_mut(), row_len, |_, row| {
+            for v in row.iter_mut() {
+                *v = f(*v);
+            }
+        })?;
+    }
+    Ok(ctx.wrap(out))
+}
+
+/// Invert: `1 − v` on colour channels (T4 utility).
+pub fn run_invert(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
+    per_colour_channel(ctx, |v| 1.0 - v)
+}
+
+/// Range remap: `out_min + (v − in_min)·(out_max − out_min)/(in_max − in_min)`, and `out_min` when
+/// the input range is empty (T4 utility).
+pub fn run_remap(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
+    let mut p = Params::new(ctx.params);
+    let (in_min, in_max, out_min, out_max) = (p.f32(), p.f32(), p.f32(), p.f32());
+    let scale = if in_max == in_min {
+        0.0
+    } else {
+        (out_max - out_min) / (in_max - in_min)
+    };
+    per_colour_channel(ctx, move |v| out_min + (v - in_min) * scale)
+}
+
+/// Clamp: `min(max(v, lo), hi)` on every channel; `lo` wins if `lo > hi` (T4 utility).
+pub fn run_clamp(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
+    let mut p = Params::new(ctx.params);
+    let (lo, hi) = (p.f32(), p.f32());
+    let mut out = ctx.take_field(0)?;
+    let row_len = out.shape().row_len();
+    ctx.par.rows(out.data_mut(), row_len, |_, row| {
+        for v in row.iter_mut() {
+            *v = v.min(hi).max(lo);
+        }
+    })?;
+    Ok(ctx.wrap(out))
+}
+
+/// Extract channel: R, G, B, A or luma as grey. A channel the input lacks reads as [`expand`]
+/// says (grey is its own R, G and B; a missing alpha is 1).
+pub fn run_extract(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
+    let which = Params::new(ctx.params).u32() as usize;
+    let src = ctx.field(0);
+    let ch = src.shape().channels as usize;
+    let mut out = ctx.alloc_out()?;
+    let row_len = out.shape().row_len();
+    ctx.par.rows(out.data_mut(), row_len, |r, row| {
+        let input = src.row(r);
+        for (o, s) in row.iter_mut().zip(input.chunks_exact(ch)) {
+            *o = if which == 4 {
+                luma(expand(s, ch, 0), expand(s, ch, 1), expand(s, ch, 2))
+            } else {
+                expand(s, ch, which)
+            };
+        }
+    })?;
+    Ok(ctx.wrap(out))
+}
+
+/// Compose: present inputs become channels 0..4, each read as grey; absent channels are 0 (T4).
+pub fn run_compose(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
+    let mut out = ctx.alloc_out()?;
+    let shape = out.shape();
+    let channels = shape.channels as usize;
+    let inputs: [Option<&Field>; 4] = core::array::from_fn(|i| ctx.opt_field(i));
+    ctx.par.rows(out.data_mut(), shape.row_len(), |r, row| {
+        for (c, input) in inputs.iter().enumerate().take(channels) {
+            let Some(f) = input else { continue };
+            let src = f.row(r);
+            let ch = f.shape().channels as usize;
+            for (x, s) in src.chunks_exact(ch).enumerate() {
+                row[x * channels + c] = if ch >= 3 {
+                    luma(s[0], s[1], s[2])
+                } else {
+                    s[0]
+                };
+            }
+        }
+    })?;
+    Ok(ctx.wrap(out))
+}
+
+/// The shared body of add, subtract, multiply, min and max: `f(a, b)` per colour channel, alpha
+/// from the first input that has one.
+fn binary(
+    ctx: &mut OpCtx<'_>,
+    f: impl Fn(f32, f32) -> f32 + Sync + Copy,
+) -> Result<Value, ExecError> {
+    let (ca, cb) = (
+        ctx.field(0).shape().channels as usize,
+        ctx.field(1).shape().channels as usize,
+    );
+    let out_channels = ctx.out.shape.channels as usize;
+    if ca == cb {
+        let mut out = ctx.take_field(0)?;
+        let b = ctx.field(1);
+        let row_len = out.shape().row_len();
+        if ca == 4 {
+            ctx.par.rows(out.data_mut(), row_len, |r, row| {
+                for (o, s) in row.chunks_exact_mut(4).zip(b.row(r).chunks_exact(4)) {
+                    o[0] = f(o[0], s[0]);
+                    o[1] = f(o[1], s[1]);
+                    o[2] = f(o[2], s[2]);
+                }
+            })?;
+        } else {
+            ctx.par.rows(out.data_mut(), row_len, |r, row| {
+                for (o, s) in row.iter_mut().zip(b.row(r)) {
+                    *o = f(*o, *s);
+                }
+            })?;
+        }
+        return Ok(ctx.wrap(out));
+    }
+    let (a, b) = (ctx.field(0), ctx.field(1));
+    let mut out = ctx.alloc_out()?;
+    let alpha_from_a = ca == 4 || cb != 4;
+    let row_len = out.shape().row_len();
+    ctx.par.rows(out.data_mut(), row_len, |r, row| {
+        let (ra, rb) = (a.row(r), b.row(r));
+        for (x, o) in row.chunks_exact_mut(out_channels).enumerate() {
+            let (sa, sb) = (&ra[x * ca..], &rb[x * cb..]);
+            for (c, v) in o.iter_mut().enumerate() {
+                *v = if c == 3 {
+                    if alpha_from_a {
+                        expand(sa, ca, 3)
+                    } else {
+                        sb[3]
+                    }
+                } else {
+                    f(expand(sa, ca, c), expand(sb, cb, c))
+                };
+            }
+        }
+    })?;
+    Ok(ctx.wrap(out))
+}
+
+/// Add: `a + b` (T4).
+pub fn run_add(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
+    binary(ctx, |a, b| a + b)
+}
+
+/// Subtract: `a − b` (T4).
+pub fn run_subtract(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
+    binary(ctx, |a, b| a - b)
+}
+
+/// Multiply: `a · b` (T4).
+pub fn run_multiply(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
+    binary(ctx, |a, b| a * b)
+}
+
+/// Minimum: `min(a, b)`.
+pub fn run_min(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
+    binary(ctx, f32::min)
+}
+
+/// Maximum: `max(a, b)`.
+pub fn run_max(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
+    binary(ctx, f32::max)
+}
+
+/// Alpha blend (T4 "add with respect to alpha", eq. 3.8): with `α = top.a · opacity` (top's alpha
+/// is 1 when it has none), colour `α·top + (1 − α)·base`, and alpha `α + base.a·(1 − α)`.
+pub fn run_blend(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
+    let opacity = Params::new(ctx.params).f32();
+    let (base, top) = (ctx.field(0), ctx.field(1));
+    let (cb, ct) = (
+        base.shape().channels as usize,
+        top.shape().channels as usize,
+    );
+    let mut out = ctx.alloc_out()?;
+    let channels = out.shape().channels as usize;
+    let row_len = out.shape().row_len();
+    ctx.par.rows(out.data_mut(), row_len, |r, row| {
+        let (rb, rt) = (base.row(r), top.row(r));
+        for (x, o) in row.chunks_exact_mut(channels).enumerate() {
+            let (sb, st) = (&rb[x * cb..], &rt[x * ct..]);
+            let alpha = if ct == 4 { st[3] * opacity } else { opacity };
+            for (c, v) in o.iter_mut().enumerate() {
+                *v = if c == 3 {
+                    alpha + expand(sb, cb, 3) * (1.0 - alpha)
+                } else {
+                    alpha * expand(st, ct, c) + (1.0 - alpha) * expand(sb, cb, c)
+                };
+            }
+        }
+    })?;
+    Ok(ctx.wrap(out))
+}
+
+/// Mix by mask: `a + (b − a)·m` on every channel, `m` the mask's grey.
+pub fn run_mix(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
+    let (a, b, m) = (ctx.field(0), ctx.field(1), ctx.field(2));
+    let (ca, cb, cm) = (
+        a.shape().channels as usize,
+        b.shape().channels as usize,
+        m.shape().channels as usize,
+    );
+    let mut out = ctx.alloc_out()?;
+    let channels = out.shape().channels as usize;
+    let row_len = out.shape().row_len();
+    ctx.par.rows(out.data_mut(), row_len, |r, row| {
+        let (ra, rb, rm) = (a.row(r), b.row(r), m.row(r));
+        for (x, o) in row.chunks_exact_mut(channels).enumerate() {
+            let (sa, sb) = (&ra[x * ca..], &rb[x * cb..]);
+            let sm = &rm[x * cm..];
+            let t = if cm >= 3 {
+                luma(sm[0], sm[1], sm[2])
+            } else {
+                sm[0]
+            };
+            for (c, v) in o.iter_mut().enumerate() {
+                let (va, vb) = (expand(sa, ca, c), expand(sb, cb, c));
+                *v = va + (vb - va) * t;
+            }
+        }
+    })?;
+    Ok(ctx.wrap(out))
+}
+
+/// Intervals of the gradient lookup table. Stop positions are multiples of 1/255 and 1020 = 4·255,
+/// so every stop falls on a table node and linear interpolation between nodes is the exact
+/// piecewise-linear gradient; smooth interpolation is sampled at 1021 nodes.
+pub const LUT_SIZE: usize = 1020;
+
+/// Colour gradient (T1): the RGBA colour at position `v ∈ [0, 1]` of the stops (before the first
+/// stop its colour, after the last stop its colour), linear or smoothstep between stops; evaluated
+/// through a 1021-node table, `lut[i] + f·(lut[i+1] − lut[i])` with `t = clamp(v)·1020`, `i = ⌊t⌋`.
+pub fn run_gradient(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
+    let mut p = Params::new(ctx.params);
+    let stops = p.stops();
+    let smooth = p.u32() == 1;
+    let lut = gradient_lut(stops, smooth);
+    let src = ctx.field(0);
+    let ch = src.shape().channels as usize;
+    let mut out = ctx.alloc_out()?;
+    let row_len = out.shape().row_len();
+    ctx.par.rows(out.data_mut(), row_len, |r, row| {
+        let input = src.row(r);
+        for (o, s) in row.chunks_exact_mut(4).zip(input.chunks_exact(ch)) {
+            let v = if ch >= 3 {
+                luma(s[0], s[1], s[2])
+            } else {
+                s[0]
+            };
+            let t = v.clamp(0.0, 1.0) * LUT_SIZE as f32;
+            let i = (t as usize).min(LUT_SIZE - 1);
+            let f = t - i as f32;
+            let (a, b) = (&lut[i], &lut[i + 1]);
+            for c in 0..4 {
+                o[c] = a[c] + f * (b[c] - a[c]);
+            }
+        }
+    })?;
+    Ok(ctx.wrap(out))
+}
+
+/// The gradient's colour at the table nodes `j / 1020`.
+fn gradient_lut(stops: &[f32], smooth: bool) -> alloc::vec::Vec<[f32; 4]> {
+    let stop = |k: usize| -> (f32, [f32; 4]) {
+        let s = &stops[k * 5..k * 5 + 5];
+        (s[0], [s[1], s[2], s[3], s[4]])
+    };
+    let n = stops.len() / 5;
+    (0..=LUT_SIZE)
+        .map(|j| {
+            let t = j as f32 / LUT_SIZE as f32;
+            let mut k = 0;
+            while k < n && stop(k).0 <= t {
+                k += 1;
+            }
+            if k == 0 {
+                return stop(0).1;
+            }
+            if k == n {
+                return stop(n - 1).1;
+            }
+            let ((p0, c0), (p1, c1)) = (stop(k - 1), stop(k));
+            let mut f = (t - p0) / (p1 - p0);
+            if smooth {
+                f = f * f * (3.0 - 2.0 * f);
+            }
+            core::array::from_fn(|c| c0[c] + f * (c1[c] - c0[c]))
+        })
+        .collect()
+}
+
+/// The colour of `stops` at `t`, exactly (tests compare the table with it).
+#[cfg(test)]
+fn gradient_exact(stops: &[[u8; 5]], t: f32) -> [f32; 4] {
+    let pos = |k: usize| codec::unorm8(stops[k][0]);
+    let col = |k: usize| -> [f32; 4] { core::array::from_fn(|c| codec::unorm8(stops[k][c + 1])) };
+    let k = stops
+        .iter()
+        .position(|s| codec::unorm8(s[0]) > t)
+        .unwrap_or(stops.len());
+    if k == 0 {
+        return col(0);
+    }
+    if k == stops.len() {
+        return col(k - 1);
+    }
+    let f = (t - pos(k - 1)) / (pos(k) - pos(k - 1));
+    core::array::from_fn(|c| col(k - 1)[c] + f * (col(k)[c] - col(k - 1)[c]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use alloc::vec::Vec;
+
+    #[test]
+    fn gradient_table_reproduces_the_piecewise_linear_gradient() {
+        let stops: [[u8; 5]; 3] = [
+            [0, 0, 0, 0, 255],
+            [100, 255, 0, 0, 255],
+            [255, 0, 0, 255, 128],
+        ];
+        let lanes: Vec<f32> = stops.iter().flat_map(|s| s.map(codec::unorm8)).collect();
+        let lut = gradient_lut(&lanes, false);
+        for i in 0..=1000 {
+            let v = i as f32 / 1000.0;
+            let t = v * LUT_SIZE as f32;
+            let j = (t as usize).min(LUT_SIZE - 1);
+            let f = t - j as f32;
+            let exact = gradient_exact(&stops, v);
+            for c in 0..4 {
+                let got = lut[j][c] + f * (lut[j + 1][c] - lut[j][c]);
+                assert!(
+                    (got - exact[c]).abs() < 1e-5,
+                    "v {v} c {c}: {got} vs {}",
+                    exact[c]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn expand_follows_the_channel_rules() {
+        assert_eq!(expand(&[0.3], 1, 2), 0.3);
+        assert_eq!(expand(&[0.3], 1, 3), 1.0);
+        assert_eq!(expand(&[0.1, 0.2, 0.3], 3, 3), 1.0);
+        assert_eq!(expand(&[0.1, 0.2], 2, 2), 0.0);
+    }
+}

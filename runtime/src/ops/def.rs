@@ -1,0 +1,310 @@
+//! The shape of an operator declaration, and what an operator's functions receive.
+
+use alloc::sync::Arc;
+
+use crate::codec::Codec;
+use crate::exec::{ExecError, ExecErrorKind};
+use crate::field::{Field, Kind, Shape, Value, ValueType};
+use crate::par::Par;
+
+/// Where an operator sits in the editor's add-node menu.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Category {
+    /// Noise, distance fields and constants: no inputs, sized by the size register.
+    Generator,
+    /// Convolutions (T2).
+    Filter,
+    /// Local transforms and normal maps (T3, T5).
+    Warp,
+    /// Per-sample colour and value operators (T1, T4 utilities).
+    Color,
+    /// Operators of two or more inputs (T4).
+    Combine,
+    /// Procedural sky elements for cube maps (S2).
+    Sky,
+}
+
+/// One input pin.
+#[derive(Clone, Copy, Debug)]
+pub struct InputDef {
+    pub name: &'static str,
+    pub kind: Kind,
+    /// Optional inputs cost a presence byte in the bytecode (bit `k` = the `k`-th optional input).
+    pub optional: bool,
+}
+
+/// The value a parameter has when the user has not touched it.
+#[derive(Clone, Copy, Debug)]
+pub enum ParamDefault {
+    /// A scalar (for integers, enums and seeds too).
+    Num(f32),
+    /// A colour, as stored bytes.
+    Rgba([u8; 4]),
+    /// Gradient stops: position, r, g, b, a as stored bytes.
+    Stops(&'static [[u8; 5]]),
+    /// A kernel: `dims`, taps per axis, and `taps^dims` weights (x fastest).
+    Kernel {
+        dims: u8,
+        taps: u8,
+        weights: &'static [f32],
+    },
+}
+
+/// One parameter: how it is stored, its range and default, and the text the editor shows.
+#[derive(Clone, Copy, Debug)]
+pub struct ParamDef {
+    /// Stable key in project files (and the disassembly).
+    pub name: &'static str,
+    pub label: &'static str,
+    pub codec: Codec,
+    /// Range of the value (for kernels: of each weight). Out-of-range values are refused by the
+    /// decoder for `U8`, `UVar` and `Small`; `Q8`/`Q16` cannot leave it.
+    pub min: f32,
+    pub max: f32,
+    pub default: ParamDefault,
+    /// Labels of an enum's values (empty without the `meta` feature).
+    pub labels: &'static [&'static str],
+}
+
+/// One operator. Every operator of the runtime is one entry of [`crate::ops::OPS`].
+#[derive(Clone, Copy)]
+pub struct OpDef {
+    /// Stable, append-only; never renumbered (checked against `tests/opcodes.txt`).
+    pub opcode: u8,
+    /// Stable key in project files and the disassembly.
+    pub name: &'static str,
+    pub label: &'static str,
+    pub category: Category,
+    /// One line for the editor's menu and tooltips.
+    pub doc: &'static str,
+    pub inputs: &'static [InputDef],
+    pub output: Kind,
+    pub params: &'static [ParamDef],
+    /// Whether the operator reads the size register (generators).
+    pub sized: bool,
+    /// The output type from the input types and parameters, and the work it costs.
+    pub infer: fn(&InferCtx<'_>) -> Result<Inferred, TypeError>,
+    /// Computes the output. Only called on validated programs, with inputs of the inferred types.
+    pub run: fn(&mut OpCtx<'_>) -> Result<Value, ExecError>,
+}
+
+impl core::fmt::Debug for OpDef {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("OpDef")
+            .field("opcode", &self.opcode)
+            .field("name", &self.name)
+            .finish()
+    }
+}
+
+impl OpDef {
+    /// Number of optional inputs (and so whether a presence byte is encoded).
+    pub fn optional_inputs(&self) -> usize {
+        self.inputs.iter().filter(|i| i.optional).count()
+    }
+
+    /// Which declared inputs are present for a presence byte (bit `k` = the `k`-th optional
+    /// input), and how many values that takes off the stack. Operators have at most 8 inputs.
+    pub fn present_inputs(&self, mask: u8) -> ([bool; 8], usize) {
+        let mut here = [false; 8];
+        let mut optional = 0;
+        let mut count = 0;
+        for (i, input) in self.inputs.iter().enumerate().take(8) {
+            here[i] = !input.optional || {
+                optional += 1;
+                mask >> (optional - 1) & 1 == 1
+            };
+            count += usize::from(here[i]);
+        }
+        (here, count)
+    }
+}
+
+/// What `infer` sees: the size register, the input types (`None` for an absent optional input)
+/// and the decoded parameter lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct InferCtx<'a> {
+    pub size: Option<Shape>,
+    pub inputs: &'a [Option<ValueType>],
+    pub params: &'a [f32],
+}
+
+impl InferCtx<'_> {
+    /// The type of input `i`; only valid for required inputs, which validation guarantees.
+    pub fn input(&self, i: usize) -> Result<ValueType, TypeError> {
+        self.inputs
+            .get(i)
+            .copied()
+            .flatten()
+            .ok_or(TypeError::MissingInput { input: i as u8 })
+    }
+
+    /// The size register, for generators.
+    pub fn size(&self) -> Result<Shape, TypeError> {
+        self.size.ok_or(TypeError::NoSize)
+    }
+}
+
+/// The output type of an operator and what computing it costs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Inferred {
+    pub ty: ValueType,
+    /// Fuel per output sample (a rough count of inner-loop steps).
+    pub work_per_sample: u64,
+    /// Temporary bytes the operator needs besides its inputs and output.
+    pub scratch_bytes: u64,
+}
+
+impl Inferred {
+    pub fn new(ty: ValueType, work_per_sample: u64) -> Self {
+        Inferred {
+            ty,
+            work_per_sample,
+            scratch_bytes: 0,
+        }
+    }
+}
+
+/// Why an operator cannot take the inputs or parameters it was given.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TypeError {
+    /// A generator ran before any size instruction.
+    NoSize,
+    /// A required input is absent (an operator with only optional inputs got none).
+    MissingInput { input: u8 },
+    /// Input `input` does not have the same axes and sizes as input 0.
+    GridMismatch { input: u8 },
+    /// Input `input` has a channel count this operator cannot combine with the others.
+    ChannelMismatch { input: u8 },
+    /// Input `input` (or the size register, `input = 255`) has a dimension count outside the
+    /// operator's set (bit `d − 1` set = `d` dimensions allowed).
+    Dims { input: u8, allowed: u8, found: u8 },
+    /// A cube map needs a square 2D size.
+    NotSquare,
+    /// A kernel's dimension count differs from its input's.
+    KernelDims { kernel: u8, input: u8 },
+    /// A size computation overflowed.
+    Overflow,
+}
+
+/// What an operator's `run` receives.
+pub struct OpCtx<'a> {
+    pub params: &'a [f32],
+    /// One slot per declared input; `None` for absent optional inputs (or once taken).
+    pub inputs: &'a mut [Option<Arc<Value>>],
+    /// The type validation inferred for the output; `run` must return exactly this.
+    pub out: ValueType,
+    pub par: Par<'a>,
+}
+
+impl core::fmt::Debug for OpCtx<'_> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("OpCtx")
+            .field("params", &self.params)
+            .field("out", &self.out)
+            .finish()
+    }
+}
+
+impl OpCtx<'_> {
+    /// Input `i` as a field (a cube map's faces as an `n × n × 6` field).
+    pub fn field(&self, i: usize) -> &Field {
+        match self.inputs[i].as_deref() {
+            Some(v) => v.field(),
+            None => unreachable!("validation guarantees input {i} is present"),
+        }
+    }
+
+    /// Input `i` if present.
+    pub fn opt_field(&self, i: usize) -> Option<&Field> {
+        self.inputs
+            .get(i)
+            .and_then(|v| v.as_deref())
+            .map(Value::field)
+    }
+
+    /// Takes input `i` to write into: moved out when this is its last user, copied otherwise.
+    pub fn take_field(&mut self, i: usize) -> Result<Field, ExecError> {
+        let Some(arc) = self.inputs[i].take() else {
+            unreachable!("validation guarantees input {i} is present")
+        };
+        match Arc::try_unwrap(arc) {
+            Ok(v) => Ok(v.into_field()),
+            Err(shared) => {
+                let src = shared.field();
+                let mut data = crate::field::try_zeroed(src.data().len()).map_err(|_| oom())?;
+                data.copy_from_slice(src.data());
+                Field::from_vec(src.shape(), data).ok_or_else(oom)
+            }
+        }
+    }
+
+    /// A zeroed field of the inferred output shape.
+    pub fn alloc_out(&self) -> Result<Field, ExecError> {
+        Field::try_new(self.out.shape).map_err(|_| oom())
+    }
+
+    /// Wraps a field as the value kind this operator outputs.
+    pub fn wrap(&self, field: Field) -> Value {
+        match self.out.kind {
+            Kind::Field => Value::Field(field),
+            Kind::Cube => Value::Cube(field),
+        }
+    }
+}
+
+/// An out-of-memory error (the executor fills in the offset).
+pub fn oom() -> ExecError {
+    ExecError {
+        offset: 0,
+        kind: ExecErrorKind::OutOfMemory,
+    }
+}
+
+/// Reads parameter lanes in declaration order.
+#[derive(Clone, Debug)]
+pub struct Params<'a> {
+    lanes: &'a [f32],
+}
+
+impl<'a> Params<'a> {
+    pub fn new(lanes: &'a [f32]) -> Self {
+        Params { lanes }
+    }
+
+    fn next(&mut self) -> f32 {
+        let (first, rest) = self.lanes.split_first().unwrap_or((&0.0, &[]));
+        self.lanes = rest;
+        *first
+    }
+
+    pub fn f32(&mut self) -> f32 {
+        self.next()
+    }
+
+    pub fn u32(&mut self) -> u32 {
+        self.next() as u32
+    }
+
+    pub fn rgba(&mut self) -> [f32; 4] {
+        [self.next(), self.next(), self.next(), self.next()]
+    }
+
+    /// Gradient stops: `[position, r, g, b, a]` each.
+    pub fn stops(&mut self) -> &'a [f32] {
+        let n = self.next() as usize;
+        let (stops, rest) = self.lanes.split_at((n * 5).min(self.lanes.len()));
+        self.lanes = rest;
+        stops
+    }
+
+    /// A kernel: `(dims, taps, weights)`.
+    pub fn kernel(&mut self) -> (u8, u8, &'a [f32]) {
+        let dims = self.next() as u8;
+        let taps = self.next() as u8;
+        let n = (taps as usize).pow(u32::from(dims));
+        let (w, rest) = self.lanes.split_at(n.min(self.lanes.len()));
+        self.lanes = rest;
+        (dims, taps, w)
+    }
+}

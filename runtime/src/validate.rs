@@ -1,0 +1,494 @@
+//! Validation: the type, stack and size checks that stand between bytes and execution.
+//!
+//! WebAssembly's model rather than Lua's: the validator simulates the whole program on types —
+//! the stack, the slots, the size register — infers the exact shape of every value, and checks
+//! every size, the peak of live bytes and the total fuel against [`Limits`] with overflow-checked
+//! arithmetic, all before a single buffer is allocated. [`ValidatedProgram`] can only be built
+//! here, so the executor never sees a program that has not passed.
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use crate::bytecode::{DecodeError, Instr, Program};
+use crate::field::{Kind, Shape, ValueType};
+use crate::ops::{self, InferCtx, TypeError};
+
+/// Resource limits a program must fit before it runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    pub max_width: u32,
+    pub max_height: u32,
+    pub max_depth: u32,
+    /// Peak bytes of all live values plus the running operator's scratch.
+    pub max_bytes: u64,
+    /// Total work: the sum over operators of output samples × work per sample.
+    pub max_fuel: u64,
+    pub max_stack: u32,
+    /// Slots are numbered `0..max_slots` (at most 256).
+    pub max_slots: u32,
+    pub max_outputs: u32,
+    /// Longest accepted bytecode.
+    pub max_program_bytes: u32,
+}
+
+impl Default for Limits {
+    /// Generous limits for an editor or a command line on a desktop machine.
+    fn default() -> Self {
+        Limits {
+            max_width: 16_384,
+            max_height: 16_384,
+            max_depth: 1_024,
+            max_bytes: 4 << 30,
+            max_fuel: 1 << 38,
+            max_stack: 64,
+            max_slots: 64,
+            max_outputs: 256,
+            max_program_bytes: 1 << 20,
+        }
+    }
+}
+
+/// Why a decoded program may not run, and at which instruction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ValidateError {
+    /// Byte offset of the offending instruction (the program's length for end-of-program errors).
+    pub offset: u32,
+    pub kind: ValidateErrorKind,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ValidateErrorKind {
+    /// The bytes did not decode.
+    Decode(crate::bytecode::DecodeErrorKind),
+    ProgramTooLong {
+        len: u32,
+        limit: u32,
+    },
+    /// An instruction needs more values than the stack holds.
+    StackUnderflow,
+    StackOverflow {
+        limit: u32,
+    },
+    /// Input `input` is a different kind of value than the operator takes.
+    WrongKind {
+        input: u8,
+        expected: Kind,
+        found: Kind,
+    },
+    /// The operator refused its input types or parameters.
+    Type(TypeError),
+    SlotOutOfRange {
+        slot: u8,
+        limit: u32,
+    },
+    /// `store` into a slot that still holds a value.
+    SlotInUse {
+        slot: u8,
+    },
+    /// `load` or `take` of an empty slot.
+    SlotEmpty {
+        slot: u8,
+    },
+    /// A size of 0 or above the limit for its axis (0 = x, 1 = y, 2 = z).
+    BadSize {
+        axis: u8,
+        size: u32,
+        limit: u32,
+    },
+    /// A size instruction no generator reads before the next one or the end.
+    DeadSize,
+    /// A value of more bytes than `usize` or `u64` can count.
+    Overflow,
+    TooManyBytes {
+        needed: u64,
+        limit: u64,
+    },
+    OutOfFuel {
+        needed: u64,
+        limit: u64,
+    },
+    TooManyOutputs {
+        limit: u32,
+    },
+    /// The program emits a different number of outputs than its header declares.
+    OutputCount {
+        declared: u32,
+        found: u32,
+    },
+    /// Values left on the stack at the end.
+    LeftOnStack {
+        count: u32,
+    },
+    /// A slot still full at the end (the last use of a slot must be `take`).
+    SlotLeftFull {
+        slot: u8,
+    },
+}
+
+impl core::fmt::Display for ValidateError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        use ValidateErrorKind as K;
+        write!(f, "byte {}: ", self.offset)?;
+        match self.kind {
+            K::Decode(k) => write!(
+                f,
+                "{}",
+                DecodeError {
+                    offset: self.offset,
+                    kind: k
+                }
+            ),
+            K::ProgramTooLong { len, limit } => {
+                write!(f, "program of {len} bytes exceeds the limit of {limit}")
+            }
+            K::StackUnderflow => write!(f, "stack underflow"),
+            K::StackOverflow { limit } => write!(f, "stack deeper than {limit}"),
+            K::WrongKind {
+                input,
+                expected,
+                found,
+            } => write!(f, "input {input} must be {expected:?}, found {found:?}"),
+            K::Type(t) => write!(f, "{t:?}"),
+            K::SlotOutOfRange { slot, limit } => {
+                write!(f, "slot {slot} out of range (limit {limit})")
+            }
+            K::SlotInUse { slot } => write!(f, "store into slot {slot}, which is in use"),
+            K::SlotEmpty { slot } => write!(f, "slot {slot} is empty"),
+            K::BadSize { axis, size, limit } => {
+                write!(f, "size {size} on axis {axis} outside 1..={limit}")
+            }
+            K::DeadSize => write!(f, "size instruction that no generator uses"),
+            K::Overflow => write!(f, "size computation overflows"),
+            K::TooManyBytes { needed, limit } => {
+                write!(f, "needs {needed} bytes of memory, limit {limit}")
+            }
+            K::OutOfFuel { needed, limit } => write!(f, "needs {needed} fuel, limit {limit}"),
+            K::TooManyOutputs { limit } => write!(f, "more than {limit} outputs"),
+            K::OutputCount { declared, found } => write!(
+                f,
+                "header declares {declared} outputs, program emits {found}"
+            ),
+            K::LeftOnStack { count } => write!(f, "{count} values left on the stack at the end"),
+            K::SlotLeftFull { slot } => write!(f, "slot {slot} still full at the end"),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for ValidateError {}
+
+impl From<DecodeError> for ValidateError {
+    fn from(e: DecodeError) -> Self {
+        ValidateError {
+            offset: e.offset,
+            kind: ValidateErrorKind::Decode(e.kind),
+        }
+    }
+}
+
+/// A program that passed validation: the only thing [`crate::Executor`] runs.
+#[derive(Clone, Debug)]
+pub struct ValidatedProgram {
+    program: Program,
+    /// The inferred output type of each `Op`, `Load` and `Take` instruction.
+    types: Vec<Option<ValueType>>,
+    outputs: Vec<ValueType>,
+    peak_bytes: u64,
+    fuel: u64,
+}
+
+impl ValidatedProgram {
+    pub fn program(&self) -> &Program {
+        &self.program
+    }
+
+    /// The type of each output, in order.
+    pub fn outputs(&self) -> &[ValueType] {
+        &self.outputs
+    }
+
+    /// The type the instruction at `index` produces, if it produces one.
+    pub fn instr_type(&self, index: usize) -> Option<ValueType> {
+        self.types.get(index).copied().flatten()
+    }
+
+    /// Peak bytes of live values during execution, as validated against the limits.
+    pub fn peak_bytes(&self) -> u64 {
+        self.peak_bytes
+    }
+
+    pub fn fuel(&self) -> u64 {
+        self.fuel
+    }
+}
+
+/// A value in the simulation: an id shared by its stack and slot references.
+#[derive(Clone, Copy, Debug)]
+struct Sim {
+    id: usize,
+    ty: ValueType,
+}
+
+impl Program {
+    /// Decodes and validates in one step.
+    pub fn load(bytes: &[u8], limits: &Limits) -> Result<ValidatedProgram, ValidateError> {
+        if bytes.len() as u64 > u64::from(limits.max_program_bytes) {
+            let len = u32::try_from(bytes.len()).unwrap_or(u32::MAX);
+            return Err(ValidateError {
+                offset: 0,
+                kind: ValidateErrorKind::ProgramTooLong {
+                    len,
+                    limit: limits.max_program_bytes,
+                },
+            });
+        }
+        Program::decode(bytes)?.validate(limits)
+    }
+
+    /// Checks the program against `limits` without allocating any field.
+    pub fn validate(self, limits: &Limits) -> Result<ValidatedProgram, ValidateError> {
+        use ValidateErrorKind as K;
+        if self.len > limits.max_program_bytes {
+            return Err(ValidateError {
+                offset: 0,
+                kind: K::ProgramTooLong {
+                    len: self.len,
+                    limit: limits.max_program_bytes,
+                },
+            });
+        }
+        let max_slots = limits.max_slots.min(256);
+        let mut stack: Vec<Sim> = Vec::new();
+        let mut slots: Vec<Option<Sim>> = vec![None; max_slots as usize];
+        // Reference counts and sizes of live values, by id.
+        let mut refs: Vec<(u32, u64)> = Vec::new();
+        let mut live: u64 = 0;
+        let mut peak: u64 = 0;
+        let mut fuel: u64 = 0;
+        let mut size: Option<Shape> = None;
+        let mut size_unused_at: Option<u32> = None;
+        let mut outputs = Vec::new();
+        let mut types = Vec::with_capacity(self.instrs.len());
+
+        for (index, instr) in self.instrs.iter().enumerate() {
+            let offset = self.offsets[index];
+            let fail = |kind| ValidateError { offset, kind };
+            let mut produced = None;
+            match *instr {
+                Instr::Size { dims, size: s } => {
+                    if size_unused_at.is_some() {
+                        return Err(fail(K::DeadSize));
+                    }
+                    let caps = [limits.max_width, limits.max_height, limits.max_depth];
+                    for axis in 0..usize::from(dims) {
+                        if s[axis] == 0 || s[axis] > caps[axis] {
+                            return Err(fail(K::BadSize {
+                                axis: axis as u8,
+                                size: s[axis],
+                                limit: caps[axis],
+                            }));
+                        }
+                    }
+                    size = Some(Shape::new(dims, s, 1));
+                    size_unused_at = Some(offset);
+                }
+                Instr::Op { op, present, .. } => {
+                    let Some(def) = ops::OPS.get(usize::from(op)) else {
+                        return Err(fail(K::Decode(
+                            crate::bytecode::DecodeErrorKind::UnknownOpcode(op),
+                        )));
+                    };
+                    // Which declared inputs are on the stack, in order (the last one on top).
+                    let (here, wanted) = def.present_inputs(present);
+                    let mut inputs: [Option<ValueType>; 8] = [None; 8];
+                    if stack.len() < wanted {
+                        return Err(fail(K::StackUnderflow));
+                    }
+                    let mut popped = stack.split_off(stack.len() - wanted).into_iter();
+                    let mut consumed = Vec::with_capacity(wanted);
+                    for (i, input) in def.inputs.iter().enumerate() {
+                        if here[i] {
+                            let Some(v) = popped.next() else {
+                                return Err(fail(K::StackUnderflow));
+                            };
+                            if v.ty.kind != input.kind {
+                                return Err(fail(K::WrongKind {
+                                    input: i as u8,
+                                    expected: input.kind,
+                                    found: v.ty.kind,
+                                }));
+                            }
+                            inputs[i] = Some(v.ty);
+                            consumed.push(v);
+                        }
+                    }
+                    if def.sized {
+                        size_unused_at = None;
+                    }
+                    let ctx = InferCtx {
+                        size,
+                        inputs: &inputs[..def.inputs.len()],
+                        params: self.params(instr),
+                    };
+                    let inferred = (def.infer)(&ctx).map_err(|t| fail(K::Type(t)))?;
+                    let ty = inferred.ty;
+                    check_shape(&ty.shape, limits).map_err(fail)?;
+                    let out_bytes = ty.shape.bytes().ok_or(fail(K::Overflow))?;
+                    let samples = ty.shape.samples().ok_or(fail(K::Overflow))?;
+                    // While the operator runs, its inputs, its output and its scratch are all alive.
+                    let during = live
+                        .checked_add(out_bytes)
+                        .and_then(|b| b.checked_add(inferred.scratch_bytes))
+                        .ok_or(fail(K::Overflow))?;
+                    peak = peak.max(during);
+                    if peak > limits.max_bytes {
+                        return Err(fail(K::TooManyBytes {
+                            needed: peak,
+                            limit: limits.max_bytes,
+                        }));
+                    }
+                    let work = samples
+                        .checked_mul(inferred.work_per_sample.max(1))
+                        .ok_or(fail(K::Overflow))?;
+                    fuel = fuel.checked_add(work).ok_or(fail(K::Overflow))?;
+                    if fuel > limits.max_fuel {
+                        return Err(fail(K::OutOfFuel {
+                            needed: fuel,
+                            limit: limits.max_fuel,
+                        }));
+                    }
+                    for v in consumed {
+                        release(&mut refs, &mut live, v.id);
+                    }
+                    refs.push((1, out_bytes));
+                    live += out_bytes;
+                    push(
+                        &mut stack,
+                        Sim {
+                            id: refs.len() - 1,
+                            ty,
+                        },
+                        limits,
+                    )
+                    .map_err(fail)?;
+                    produced = Some(ty);
+                }
+                Instr::Output => {
+                    let v = stack.pop().ok_or(fail(K::StackUnderflow))?;
+                    if outputs.len() as u32 >= limits.max_outputs {
+                        return Err(fail(K::TooManyOutputs {
+                            limit: limits.max_outputs,
+                        }));
+                    }
+                    outputs.push(v.ty);
+                    release(&mut refs, &mut live, v.id);
+                }
+                Instr::Store(s) => {
+                    let slot = slots
+                        .get_mut(usize::from(s))
+                        .ok_or(fail(K::SlotOutOfRange {
+                            slot: s,
+                            limit: max_slots,
+                        }))?;
+                    if slot.is_some() {
+                        return Err(fail(K::SlotInUse { slot: s }));
+                    }
+                    let top = *stack.last().ok_or(fail(K::StackUnderflow))?;
+                    refs[top.id].0 += 1;
+                    *slot = Some(top);
+                }
+                Instr::Load(s) | Instr::Take(s) => {
+                    let slot = slots
+                        .get_mut(usize::from(s))
+                        .ok_or(fail(K::SlotOutOfRange {
+                            slot: s,
+                            limit: max_slots,
+                        }))?;
+                    let v = slot.ok_or(fail(K::SlotEmpty { slot: s }))?;
+                    if matches!(instr, Instr::Take(_)) {
+                        *slot = None;
+                    } else {
+                        refs[v.id].0 += 1;
+                    }
+                    push(&mut stack, v, limits).map_err(fail)?;
+                    produced = Some(v.ty);
+                }
+            }
+            types.push(produced);
+        }
+
+        let end = |kind| ValidateError {
+            offset: self.len,
+            kind,
+        };
+        if let Some(at) = size_unused_at {
+            return Err(ValidateError {
+                offset: at,
+                kind: K::DeadSize,
+            });
+        }
+        if !stack.is_empty() {
+            return Err(end(K::LeftOnStack {
+                count: stack.len() as u32,
+            }));
+        }
+        if let Some(s) = slots.iter().position(Option::is_some) {
+            return Err(end(K::SlotLeftFull { slot: s as u8 }));
+        }
+        if outputs.len() as u32 != self.outputs {
+            return Err(end(K::OutputCount {
+                declared: self.outputs,
+                found: outputs.len() as u32,
+            }));
+        }
+        Ok(ValidatedProgram {
+            program: self,
+            types,
+            outputs,
+            peak_bytes: peak,
+            fuel,
+        })
+    }
+}
+
+fn push(stack: &mut Vec<Sim>, v: Sim, limits: &Limits) -> Result<(), ValidateErrorKind> {
+    if stack.len() as u32 >= limits.max_stack {
+        return Err(ValidateErrorKind::StackOverflow {
+            limit: limits.max_stack,
+        });
+    }
+    stack.push(v);
+    Ok(())
+}
+
+fn release(refs: &mut [(u32, u64)], live: &mut u64, id: usize) {
+    let r = &mut refs[id];
+    r.0 -= 1;
+    if r.0 == 0 {
+        *live -= r.1;
+    }
+}
+
+/// Every axis within its limit and the byte count representable on this machine.
+fn check_shape(shape: &Shape, limits: &Limits) -> Result<(), ValidateErrorKind> {
+    let caps = [limits.max_width, limits.max_height, limits.max_depth];
+    for axis in 0..3 {
+        let s = shape.size[axis];
+        // Cube maps are n × n × 6: their third axis is the face index, not a depth.
+        let cap = if axis == 2 && s == 6 {
+            caps[axis].max(6)
+        } else {
+            caps[axis]
+        };
+        if s == 0 || s > cap {
+            return Err(ValidateErrorKind::BadSize {
+                axis: axis as u8,
+                size: s,
+                limit: cap,
+            });
+        }
+    }
+    let bytes = shape.bytes().ok_or(ValidateErrorKind::Overflow)?;
+    usize::try_from(bytes).map_err(|_| ValidateErrorKind::Overflow)?;
+    Ok(())
+}
