@@ -77,6 +77,18 @@ pub trait Observer {
     }
 }
 
+/// Why [`Executor::run_op`] could not run an operator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RunOpError {
+    /// A parameter does not fit its codec.
+    Param(crate::encode::EncodeError),
+    /// The operator refused the inputs or parameters (as validation would).
+    Type(crate::ops::TypeError),
+    /// An input of the wrong kind, or the wrong number of inputs.
+    Inputs,
+    Exec(ExecError),
+}
+
 /// An observer that does nothing.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct NoObserver;
@@ -111,6 +123,59 @@ impl Executor {
 
     pub fn threads(&self) -> usize {
         self.threads
+    }
+
+    /// Runs one operator outside a program, on inputs the caller owns: for benchmarks and tools.
+    /// Parameters are quantised as the encoder would; the output type is inferred and checked as
+    /// validation would (limits excepted). Inputs not shared elsewhere are written in place.
+    pub fn run_op(
+        &self,
+        def: &ops::OpDef,
+        params: &[crate::encode::ParamValue<'_>],
+        size: Option<crate::field::Shape>,
+        mut inputs: Vec<Option<Arc<Value>>>,
+    ) -> Result<Value, RunOpError> {
+        if params.len() != def.params.len() || inputs.len() != def.inputs.len() {
+            return Err(RunOpError::Inputs);
+        }
+        let mut lanes = Vec::new();
+        for (p, v) in def.params.iter().zip(params) {
+            let mut bytes = Vec::new();
+            crate::encode::write_param(&mut bytes, p, v, 0).map_err(RunOpError::Param)?;
+            crate::bytecode::decode_param(
+                &mut crate::codec::Reader::new(&bytes, 0),
+                p.codec,
+                p.min,
+                p.max,
+                &mut lanes,
+            )
+            .map_err(|_| RunOpError::Inputs)?;
+        }
+        let mut types = [None; 8];
+        for (i, (d, v)) in def.inputs.iter().zip(&inputs).enumerate() {
+            match v {
+                Some(v) if v.kind() == d.kind => types[i] = Some(v.value_type()),
+                None if d.optional => {}
+                _ => return Err(RunOpError::Inputs),
+            }
+        }
+        let ctx = ops::InferCtx {
+            size,
+            inputs: &types[..def.inputs.len()],
+            params: &lanes,
+        };
+        let out = (def.infer)(&ctx).map_err(RunOpError::Type)?.ty;
+        let par = Par {
+            threads: self.threads,
+            cancel: None,
+        };
+        let mut ctx = OpCtx {
+            params: &lanes,
+            inputs: &mut inputs,
+            out,
+            par,
+        };
+        (def.run)(&mut ctx).map_err(RunOpError::Exec)
     }
 
     /// Runs the program and returns its outputs in order.

@@ -48,8 +48,8 @@ pub mod validate;
 
 pub use bytecode::{DecodeError, DecodeErrorKind, Instr, MAGIC, Program, VERSION};
 pub use codec::Codec;
-pub use encode::{EncodeError, Encoder};
-pub use exec::{ExecError, Executor, Observer};
+pub use encode::{EncodeError, Encoder, ParamValue};
+pub use exec::{ExecError, ExecErrorKind, Executor, NoObserver, Observer, RunOpError};
 pub use field::{Field, Kind, Shape, Value, ValueType};
 pub use ops::{Category, InputDef, OPS, OpDef, ParamDef};
 pub use validate::{Limits, ValidateError, ValidateErrorKind, ValidatedProgram};
