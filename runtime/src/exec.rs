@@ -83,7 +83,7 @@ pub enum RunOpError {
     /// A parameter does not fit its codec.
     Param(crate::encode::EncodeError),
     /// The operator refused the inputs or parameters (as validation would).
-    Type(crate::ops::TypeError),
+    Type(ops::TypeError),
     /// An input of the wrong kind, or the wrong number of inputs.
     Inputs,
     Exec(ExecError),
