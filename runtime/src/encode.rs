@@ -40,6 +40,28 @@ pub enum EncodeError {
     Presence,
 }
 
+impl core::fmt::Display for EncodeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            EncodeError::ParamCount { expected, found } => {
+                write!(f, "{found} parameters given, the operator takes {expected}")
+            }
+            EncodeError::ParamShape { param } => write!(
+                f,
+                "parameter {param} has the wrong kind of value for its codec"
+            ),
+            EncodeError::ParamSize { param } => write!(
+                f,
+                "parameter {param} has a bad number of stops or kernel taps"
+            ),
+            EncodeError::Presence => write!(f, "presence mask names inputs the operator lacks"),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for EncodeError {}
+
 /// Builds a program instruction by instruction.
 #[derive(Clone, Debug, Default)]
 pub struct Encoder {

@@ -1,0 +1,173 @@
+//! Helpers shared by the runtime's integration tests: golden programs built from the operator
+//! list, hashing, and PNG output for review.
+
+#![allow(dead_code)] // reason: each test binary uses a different subset
+#![allow(clippy::unwrap_used, clippy::expect_used)] // reason: test helpers, a failure is a test failure
+
+use std::path::{Path, PathBuf};
+
+use grotto_runtime::{
+    Encoder, Executor, Field, Kind, Limits, OPS, OpDef, Program, ValidatedProgram, Value,
+};
+
+/// One golden case: a name, the program, and what it exercises.
+pub struct Golden {
+    pub name: String,
+    pub bytes: Vec<u8>,
+}
+
+/// Generators that feed the inputs of non-generator operators: input `k` gets `FIXTURES[k]`.
+pub const FIXTURES: [&str; 3] = ["perlin", "voronoi", "midpoint"];
+
+pub fn op(name: &str) -> &'static OpDef {
+    grotto_runtime::ops::by_name(name).unwrap_or_else(|| panic!("no operator {name}"))
+}
+
+/// The golden programs: every operator at its default parameters, generators also in 1D and
+/// 3D, fed by fixed fixture generators. Derived from the operator list, so a new operator gets
+/// its golden for free.
+pub fn goldens() -> Vec<Golden> {
+    let mut out = Vec::new();
+    for def in &OPS {
+        if def.inputs.is_empty() {
+            let sizes: &[(&str, u8, [u32; 3])] = if def.output == Kind::Cube {
+                &[("", 2, [64, 64, 1])]
+            } else {
+                &[
+                    ("", 2, [128, 128, 1]),
+                    ("_1d", 1, [256, 1, 1]),
+                    ("_3d", 3, [32, 32, 32]),
+                ]
+            };
+            for (suffix, dims, size) in sizes {
+                let mut e = Encoder::new();
+                e.size(*dims, *size);
+                e.op_defaults(def, 0).unwrap();
+                e.output();
+                out.push(Golden {
+                    name: format!("{}{suffix}", def.name),
+                    bytes: e.finish(),
+                });
+            }
+            continue;
+        }
+        let mut e = Encoder::new();
+        let cube = def.inputs.iter().any(|i| i.kind == Kind::Cube);
+        e.size(2, if cube { [64, 64, 1] } else { [128, 128, 1] });
+        let mut present = 0u8;
+        let mut optional = 0;
+        for (k, input) in def.inputs.iter().enumerate() {
+            // Optional inputs: the golden uses every other one, so presence bits are exercised.
+            if input.optional {
+                optional += 1;
+                if k % 2 == 1 {
+                    continue;
+                }
+                present |= 1 << (optional - 1);
+            }
+            let fixture = if input.kind == Kind::Cube {
+                "sky"
+            } else {
+                FIXTURES[k % FIXTURES.len()]
+            };
+            e.op_defaults(op(fixture), 0).unwrap();
+        }
+        e.op_defaults(def, present).unwrap();
+        e.output();
+        out.push(Golden {
+            name: def.name.to_string(),
+            bytes: e.finish(),
+        });
+    }
+    out
+}
+
+pub fn load(bytes: &[u8]) -> ValidatedProgram {
+    Program::load(bytes, &Limits::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+pub fn run(bytes: &[u8], threads: usize) -> Vec<Value> {
+    Executor::with_threads(threads).run(&load(bytes)).unwrap()
+}
+
+/// FNV-1a over the bits of every value (shape included), as 16 hex digits.
+pub fn hash_values(values: &[Value]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bytes: &[u8]| {
+        for b in bytes {
+            h ^= u64::from(*b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    for v in values {
+        let s = v.field().shape();
+        eat(&[v.kind() as u8, s.dims, s.channels]);
+        for d in s.size {
+            eat(&d.to_le_bytes());
+        }
+        for x in v.field().data() {
+            eat(&x.to_bits().to_le_bytes());
+        }
+    }
+    format!("{h:016x}")
+}
+
+pub fn goldens_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/goldens")
+}
+
+pub fn update_snapshots() -> bool {
+    std::env::var_os("UPDATE_SNAPSHOTS").is_some_and(|v| v != "0")
+}
+
+/// An 8-bit picture of a value for people to look at: 2D fields as they are; 1D fields as a
+/// strip 32 rows high; 3D fields as their slices side by side (at most 8); cube maps as the six
+/// faces side by side (+X −X +Y −Y +Z −Z). Values are clamped to [0, 1].
+pub fn to_rgba8(value: &Value) -> (u32, u32, Vec<u8>) {
+    let f: &Field = value.field();
+    let s = f.shape();
+    let (w, h, d) = (s.width(), s.height(), s.depth());
+    let ch = s.channels as usize;
+    let (tiles, rows) = match (value.kind(), s.dims) {
+        (Kind::Cube, _) => (6, h),
+        (_, 1) => (1, 32),
+        (_, 3) => (d.min(8), h),
+        _ => (1, h),
+    };
+    let out_w = w * tiles;
+    let mut px = Vec::with_capacity((out_w * rows * 4) as usize);
+    for y in 0..rows {
+        for t in 0..tiles {
+            for x in 0..w {
+                let (sy, sz) = if s.dims == 1 {
+                    (0, 0)
+                } else {
+                    (y, if s.dims == 3 { t * d / tiles } else { 0 })
+                };
+                let i = f.index_wrapped(i64::from(x), i64::from(sy), i64::from(sz));
+                let v = &f.data()[i..i + ch];
+                let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+                let rgba = match ch {
+                    1 => [q(v[0]), q(v[0]), q(v[0]), 255],
+                    2 => [q(v[0]), q(v[1]), 0, 255],
+                    3 => [q(v[0]), q(v[1]), q(v[2]), 255],
+                    _ => [q(v[0]), q(v[1]), q(v[2]), q(v[3])],
+                };
+                px.extend_from_slice(&rgba);
+            }
+        }
+    }
+    (out_w, rows, px)
+}
+
+pub fn write_png(path: &Path, width: u32, height: u32, rgba: &[u8]) {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).unwrap();
+    }
+    let file = std::fs::File::create(path).unwrap();
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width, height);
+    enc.set_color(png::ColorType::Rgba);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut writer = enc.write_header().unwrap();
+    writer.write_image_data(rgba).unwrap();
+}
