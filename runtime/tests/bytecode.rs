@@ -348,3 +348,22 @@ fn shared_values_cost_one_store_and_one_load() {
     let doubled: Vec<f32> = a[0].field().data().iter().map(|v| v + v).collect();
     assert_eq!(out[0].field().data(), &doubled[..]);
 }
+
+/// The example in BYTECODE.md is what the encoder writes.
+#[test]
+fn the_documented_example_is_exact() {
+    let mut e = Encoder::new();
+    e.size(2, [256, 256, 1]);
+    e.op_defaults(op("perlin"), 0).unwrap();
+    e.op_defaults(op("invert"), 0).unwrap();
+    e.output();
+    let bytes = e.finish();
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/BYTECODE.md")).unwrap();
+    let example = doc.split("## Example").nth(1).unwrap();
+    let hex: Vec<u8> = example
+        .lines()
+        .filter(|l| l.starts_with(|c: char| c.is_ascii_hexdigit()))
+        .flat_map(|l| l.split("  ").next().unwrap().split_whitespace().map(|h| u8::from_str_radix(h, 16).unwrap()).collect::<Vec<_>>())
+        .collect();
+    assert_eq!(bytes, hex);
+}
