@@ -90,7 +90,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
 /// 8-bit RGBA; cube maps as the six faces side by side (+X −X +Y −Y +Z −Z).
 fn write_png(path: &std::path::Path, value: &Value) -> Result<(), Box<dyn std::error::Error>> {
-    let f = value.field();
+    let f = value.field().ok_or("meshes have no picture")?;
     let s = f.shape();
     let ch = s.channels as usize;
     let (w, h, tiles) = if value.kind() == Kind::Cube {

@@ -33,6 +33,8 @@ pub enum ExecErrorKind {
     OutOfMemory,
     /// The cancellation flag was set.
     Cancelled,
+    /// A mesh operator produced more triangles than its bound ([`crate::Limits::max_triangles`]).
+    TooManyTriangles,
 }
 
 impl core::fmt::Display for ExecError {
@@ -40,6 +42,9 @@ impl core::fmt::Display for ExecError {
         match self.kind {
             ExecErrorKind::OutOfMemory => write!(f, "byte {}: out of memory", self.offset),
             ExecErrorKind::Cancelled => write!(f, "byte {}: cancelled", self.offset),
+            ExecErrorKind::TooManyTriangles => {
+                write!(f, "byte {}: mesh exceeds the triangle limit", self.offset)
+            }
         }
     }
 }
@@ -161,6 +166,7 @@ impl Executor {
         }
         let ctx = ops::InferCtx {
             size,
+            max_triangles: crate::validate::Limits::default().max_triangles,
             inputs: &types[..def.inputs.len()],
             params: &lanes,
         };

@@ -102,6 +102,8 @@ pub enum Kind {
     Field,
     /// A cube map: six square faces (+X, −X, +Y, −Y, +Z, −Z), stored as a 3D field `n × n × 6`.
     Cube,
+    /// An indexed triangle mesh.
+    Mesh,
 }
 
 /// The static type of a value: known exactly at validation time, before anything is allocated.
@@ -125,6 +127,87 @@ impl ValueType {
             kind: Kind::Cube,
             shape: Shape::new(3, [face, face, 6], channels),
         }
+    }
+
+    /// A mesh of at most `max_triangles` triangles and `max_vertices` vertices. A mesh's size is
+    /// only known once it is built, so its static type is a bound: `shape.size` holds
+    /// `[max_triangles, max_vertices, 1]` (not axes), and validation accounts memory for the bound.
+    pub const fn mesh(max_triangles: u32, max_vertices: u32) -> Self {
+        ValueType {
+            kind: Kind::Mesh,
+            shape: Shape {
+                dims: 1,
+                size: [max_triangles, max_vertices, 1],
+                channels: 1,
+            },
+        }
+    }
+
+    /// For meshes: the triangle bound.
+    pub const fn max_triangles(&self) -> u32 {
+        self.shape.size[0]
+    }
+
+    /// For meshes: the vertex bound.
+    pub const fn max_vertices(&self) -> u32 {
+        self.shape.size[1]
+    }
+
+    /// Bytes a value of this type occupies (for a mesh: at its bound), or `None` on overflow.
+    pub fn bytes(&self) -> Option<u64> {
+        match self.kind {
+            Kind::Field | Kind::Cube => self.shape.bytes(),
+            Kind::Mesh => u64::from(self.max_vertices())
+                .checked_mul(Mesh::BYTES_PER_VERTEX)?
+                .checked_add(u64::from(self.max_triangles()).checked_mul(12)?),
+        }
+    }
+
+    /// Whether a value of type `actual` may stand where this type was inferred: the same type,
+    /// or for meshes one within the bound.
+    pub fn admits(&self, actual: &ValueType) -> bool {
+        match self.kind {
+            Kind::Mesh => {
+                actual.kind == Kind::Mesh
+                    && actual.max_triangles() <= self.max_triangles()
+                    && actual.max_vertices() <= self.max_vertices()
+            }
+            _ => self == actual,
+        }
+    }
+}
+
+/// An indexed triangle mesh. Triangles wind counter-clockwise seen from outside the solid, and
+/// normals point out of it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    pub positions: Vec<[f32; 3]>,
+    /// One per position.
+    pub normals: Vec<[f32; 3]>,
+    /// Empty, or one per position.
+    pub uvs: Vec<[f32; 2]>,
+    /// Three per triangle.
+    pub indices: Vec<u32>,
+}
+
+impl Mesh {
+    /// Position, normal and UV.
+    pub const BYTES_PER_VERTEX: u64 = 32;
+
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Bytes of the buffers.
+    pub fn bytes(&self) -> usize {
+        self.positions.len() * 12
+            + self.normals.len() * 12
+            + self.uvs.len() * 8
+            + self.indices.len() * 4
     }
 }
 
@@ -231,6 +314,7 @@ pub enum Value {
     Field(Field),
     /// Six faces `n × n`, stored as a field of shape `n × n × 6`.
     Cube(Field),
+    Mesh(Mesh),
 }
 
 impl Value {
@@ -238,31 +322,42 @@ impl Value {
         match self {
             Value::Field(_) => Kind::Field,
             Value::Cube(_) => Kind::Cube,
+            Value::Mesh(_) => Kind::Mesh,
         }
     }
 
-    /// The field behind the value (a cube map's six faces as one `n × n × 6` field).
-    pub fn field(&self) -> &Field {
+    /// The field behind a field or cube map (a cube map's six faces as one `n × n × 6` field).
+    pub fn field(&self) -> Option<&Field> {
         match self {
-            Value::Field(f) | Value::Cube(f) => f,
+            Value::Field(f) | Value::Cube(f) => Some(f),
+            Value::Mesh(_) => None,
         }
     }
 
-    pub fn into_field(self) -> Field {
+    pub fn mesh(&self) -> Option<&Mesh> {
         match self {
-            Value::Field(f) | Value::Cube(f) => f,
+            Value::Mesh(m) => Some(m),
+            _ => None,
         }
     }
 
+    /// The type of this value (a mesh's bound is its actual size).
     pub fn value_type(&self) -> ValueType {
-        ValueType {
-            kind: self.kind(),
-            shape: self.field().shape(),
+        match self {
+            Value::Field(f) => ValueType::field(f.shape()),
+            Value::Cube(f) => ValueType {
+                kind: Kind::Cube,
+                shape: f.shape(),
+            },
+            Value::Mesh(m) => ValueType::mesh(m.triangle_count() as u32, m.vertex_count() as u32),
         }
     }
 
     /// Bytes of the data this value holds.
     pub fn bytes(&self) -> usize {
-        self.field().data().len() * 4
+        match self {
+            Value::Field(f) | Value::Cube(f) => f.data().len() * 4,
+            Value::Mesh(m) => m.bytes(),
+        }
     }
 }

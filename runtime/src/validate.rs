@@ -27,6 +27,9 @@ pub struct Limits {
     /// Slots are numbered `0..max_slots` (at most 256).
     pub max_slots: u32,
     pub max_outputs: u32,
+    /// Most triangles one mesh may have; a mesh operator that would exceed it stops with
+    /// [`crate::ExecErrorKind::TooManyTriangles`].
+    pub max_triangles: u32,
     /// Longest accepted bytecode.
     pub max_program_bytes: u32,
 }
@@ -43,6 +46,7 @@ impl Default for Limits {
             max_stack: 64,
             max_slots: 64,
             max_outputs: 256,
+            max_triangles: 1 << 24,
             max_program_bytes: 1 << 20,
         }
     }
@@ -110,6 +114,12 @@ pub enum ValidateErrorKind {
     TooManyOutputs {
         limit: u32,
     },
+    /// A mesh operator declared a triangle bound above the limit (mesh operators clamp their
+    /// bound to the limit, so this is an operator bug, reported rather than trusted).
+    TooManyTriangles {
+        bound: u32,
+        limit: u32,
+    },
     /// The program emits a different number of outputs than its header declares.
     OutputCount {
         declared: u32,
@@ -164,6 +174,9 @@ impl core::fmt::Display for ValidateError {
             }
             K::OutOfFuel { needed, limit } => write!(f, "needs {needed} fuel, limit {limit}"),
             K::TooManyOutputs { limit } => write!(f, "more than {limit} outputs"),
+            K::TooManyTriangles { bound, limit } => {
+                write!(f, "mesh bound {bound} triangles exceeds the limit {limit}")
+            }
             K::OutputCount { declared, found } => write!(
                 f,
                 "header declares {declared} outputs, program emits {found}"
@@ -327,14 +340,20 @@ impl Program {
                     }
                     let ctx = InferCtx {
                         size,
+                        max_triangles: limits.max_triangles,
                         inputs: &inputs[..def.inputs.len()],
                         params: self.params(instr),
                     };
                     let inferred = (def.infer)(&ctx).map_err(|t| fail(K::Type(t)))?;
                     let ty = inferred.ty;
-                    check_shape(&ty.shape, limits).map_err(fail)?;
-                    let out_bytes = ty.shape.bytes().ok_or(fail(K::Overflow))?;
-                    let samples = ty.shape.samples().ok_or(fail(K::Overflow))?;
+                    check_type(&ty, limits).map_err(fail)?;
+                    let out_bytes = ty.bytes().ok_or(fail(K::Overflow))?;
+                    // Fuel counts output samples; for a mesh, its source grid is in the work.
+                    let samples = if ty.kind == Kind::Mesh {
+                        1
+                    } else {
+                        ty.shape.samples().ok_or(fail(K::Overflow))?
+                    };
                     // While the operator runs, its inputs, its output and its scratch are all alive.
                     let during = live
                         .checked_add(out_bytes)
@@ -469,8 +488,21 @@ fn release(refs: &mut [(u32, u64)], live: &mut u64, id: usize) {
     }
 }
 
-/// Every axis within its limit and the byte count representable on this machine.
-fn check_shape(shape: &Shape, limits: &Limits) -> Result<(), ValidateErrorKind> {
+/// Every axis within its limit (a mesh within its triangle bound) and the byte count
+/// representable on this machine.
+fn check_type(ty: &ValueType, limits: &Limits) -> Result<(), ValidateErrorKind> {
+    if ty.kind == Kind::Mesh {
+        if ty.max_triangles() > limits.max_triangles {
+            return Err(ValidateErrorKind::TooManyTriangles {
+                bound: ty.max_triangles(),
+                limit: limits.max_triangles,
+            });
+        }
+        let bytes = ty.bytes().ok_or(ValidateErrorKind::Overflow)?;
+        usize::try_from(bytes).map_err(|_| ValidateErrorKind::Overflow)?;
+        return Ok(());
+    }
+    let shape = &ty.shape;
     let caps = [limits.max_width, limits.max_height, limits.max_depth];
     for axis in 0..3 {
         let s = shape.size[axis];

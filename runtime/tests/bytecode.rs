@@ -345,8 +345,8 @@ fn shared_values_cost_one_store_and_one_load() {
     assert_eq!(p.peak_bytes(), 2 * 64);
     let out = Executor::new().run(&p).unwrap();
     let a = run(&white_noise(2, [4, 4, 1]), 1);
-    let doubled: Vec<f32> = a[0].field().data().iter().map(|v| v + v).collect();
-    assert_eq!(out[0].field().data(), &doubled[..]);
+    let doubled: Vec<f32> = a[0].field().unwrap().data().iter().map(|v| v + v).collect();
+    assert_eq!(out[0].field().unwrap().data(), &doubled[..]);
 }
 
 /// The example in BYTECODE.md is what the encoder writes.
@@ -363,7 +363,14 @@ fn the_documented_example_is_exact() {
     let hex: Vec<u8> = example
         .lines()
         .filter(|l| l.starts_with(|c: char| c.is_ascii_hexdigit()))
-        .flat_map(|l| l.split("  ").next().unwrap().split_whitespace().map(|h| u8::from_str_radix(h, 16).unwrap()).collect::<Vec<_>>())
+        .flat_map(|l| {
+            l.split("  ")
+                .next()
+                .unwrap()
+                .split_whitespace()
+                .map(|h| u8::from_str_radix(h, 16).unwrap())
+                .collect::<Vec<_>>()
+        })
         .collect();
     assert_eq!(bytes, hex);
 }

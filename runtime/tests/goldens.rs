@@ -45,11 +45,15 @@ fn every_operator_matches_its_golden() {
             disassemble(load(&g.bytes).program())
         )
         .unwrap();
-        let (w, h, px) = to_rgba8(&values[0]);
+        let picture = to_rgba8(&values[0]);
         if update {
-            write_png(&goldens_dir().join(format!("{}.png", g.name)), w, h, &px);
+            if let Some((w, h, px)) = &picture {
+                write_png(&goldens_dir().join(format!("{}.png", g.name)), *w, *h, px);
+            }
         } else if expected.get(&g.name) != Some(&hash) {
-            write_png(&diff_dir.join(format!("{}.png", g.name)), w, h, &px);
+            if let Some((w, h, px)) = &picture {
+                write_png(&diff_dir.join(format!("{}.png", g.name)), *w, *h, px);
+            }
             failures.push(format!(
                 "{}: expected {:?}, got {hash}",
                 g.name,

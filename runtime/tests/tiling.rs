@@ -78,7 +78,7 @@ fn every_generator_tiles_in_2d_and_3d() {
             e.op_defaults(def, 0).unwrap();
             e.output();
             let out = run(&e.finish(), 2);
-            let field = out[0].field();
+            let field = out[0].field().unwrap();
             if def.name != "constant" {
                 assert!(
                     roughness(field, 0).0 > 1e-4,

@@ -15,7 +15,7 @@ fuzz_target!(|data: &[u8]| {
             let out = Executor::with_threads(2).run(&p).expect("a validated program runs");
             assert_eq!(out.len(), p.outputs().len());
             for (v, t) in out.iter().zip(p.outputs()) {
-                assert_eq!(v.value_type(), *t);
+                assert!(t.admits(&v.value_type()));
             }
         }
         Err(e) => assert!(e.offset as usize <= data.len()),

@@ -4,7 +4,7 @@ use alloc::sync::Arc;
 
 use crate::codec::Codec;
 use crate::exec::{ExecError, ExecErrorKind};
-use crate::field::{Field, Kind, Shape, Value, ValueType};
+use crate::field::{Field, Kind, Mesh, Shape, Value, ValueType};
 use crate::par::Par;
 
 /// Where an operator sits in the editor's add-node menu.
@@ -125,6 +125,9 @@ impl OpDef {
 #[derive(Clone, Copy, Debug)]
 pub struct InferCtx<'a> {
     pub size: Option<Shape>,
+    /// The most triangles a mesh may have ([`crate::Limits::max_triangles`]); mesh operators
+    /// bound their output type by it.
+    pub max_triangles: u32,
     pub inputs: &'a [Option<ValueType>],
     pub params: &'a [f32],
 }
@@ -209,9 +212,9 @@ impl core::fmt::Debug for OpCtx<'_> {
 impl OpCtx<'_> {
     /// Input `i` as a field (a cube map's faces as an `n × n × 6` field).
     pub fn field(&self, i: usize) -> &Field {
-        match self.inputs[i].as_deref() {
-            Some(v) => v.field(),
-            None => unreachable!("validation guarantees input {i} is present"),
+        match self.inputs[i].as_deref().and_then(Value::field) {
+            Some(f) => f,
+            None => unreachable!("validation guarantees input {i} is a field or cube map"),
         }
     }
 
@@ -220,7 +223,15 @@ impl OpCtx<'_> {
         self.inputs
             .get(i)
             .and_then(|v| v.as_deref())
-            .map(Value::field)
+            .and_then(Value::field)
+    }
+
+    /// Input `i` as a mesh.
+    pub fn mesh(&self, i: usize) -> &Mesh {
+        match self.inputs[i].as_deref().and_then(Value::mesh) {
+            Some(m) => m,
+            None => unreachable!("validation guarantees input {i} is a mesh"),
+        }
     }
 
     /// Takes input `i` to write into: moved out when this is its last user, copied otherwise.
@@ -229,9 +240,12 @@ impl OpCtx<'_> {
             unreachable!("validation guarantees input {i} is present")
         };
         match Arc::try_unwrap(arc) {
-            Ok(v) => Ok(v.into_field()),
+            Ok(Value::Field(f) | Value::Cube(f)) => Ok(f),
+            Ok(Value::Mesh(_)) => unreachable!("validation guarantees input {i} is a field"),
             Err(shared) => {
-                let src = shared.field();
+                let Some(src) = shared.field() else {
+                    unreachable!("validation guarantees input {i} is a field")
+                };
                 let mut data = crate::field::try_zeroed(src.data().len()).map_err(|_| oom())?;
                 data.copy_from_slice(src.data());
                 Field::from_vec(src.shape(), data).ok_or_else(oom)
@@ -247,8 +261,8 @@ impl OpCtx<'_> {
     /// Wraps a field as the value kind this operator outputs.
     pub fn wrap(&self, field: Field) -> Value {
         match self.out.kind {
-            Kind::Field => Value::Field(field),
             Kind::Cube => Value::Cube(field),
+            Kind::Field | Kind::Mesh => Value::Field(field),
         }
     }
 }

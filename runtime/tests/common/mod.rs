@@ -100,13 +100,32 @@ pub fn hash_values(values: &[Value]) -> String {
         }
     };
     for v in values {
-        let s = v.field().shape();
-        eat(&[v.kind() as u8, s.dims, s.channels]);
-        for d in s.size {
-            eat(&d.to_le_bytes());
+        eat(&[v.kind() as u8]);
+        if let Some(f) = v.field() {
+            let s = f.shape();
+            eat(&[s.dims, s.channels]);
+            for d in s.size {
+                eat(&d.to_le_bytes());
+            }
+            for x in f.data() {
+                eat(&x.to_bits().to_le_bytes());
+            }
         }
-        for x in v.field().data() {
-            eat(&x.to_bits().to_le_bytes());
+        if let Some(m) = v.mesh() {
+            for list in [&m.positions, &m.normals] {
+                eat(&(list.len() as u64).to_le_bytes());
+                for x in list.iter().flatten() {
+                    eat(&x.to_bits().to_le_bytes());
+                }
+            }
+            eat(&(m.uvs.len() as u64).to_le_bytes());
+            for x in m.uvs.iter().flatten() {
+                eat(&x.to_bits().to_le_bytes());
+            }
+            eat(&(m.indices.len() as u64).to_le_bytes());
+            for i in &m.indices {
+                eat(&i.to_le_bytes());
+            }
         }
     }
     format!("{h:016x}")
@@ -122,9 +141,9 @@ pub fn update_snapshots() -> bool {
 
 /// An 8-bit picture of a value for people to look at: 2D fields as they are; 1D fields as a
 /// strip 32 rows high; 3D fields as their slices side by side (at most 8); cube maps as the six
-/// faces side by side (+X −X +Y −Y +Z −Z). Values are clamped to [0, 1].
-pub fn to_rgba8(value: &Value) -> (u32, u32, Vec<u8>) {
-    let f: &Field = value.field();
+/// faces side by side (+X −X +Y −Y +Z −Z). Values are clamped to [0, 1]. `None` for meshes.
+pub fn to_rgba8(value: &Value) -> Option<(u32, u32, Vec<u8>)> {
+    let f: &Field = value.field()?;
     let s = f.shape();
     let (w, h, d) = (s.width(), s.height(), s.depth());
     let ch = s.channels as usize;
@@ -157,7 +176,7 @@ pub fn to_rgba8(value: &Value) -> (u32, u32, Vec<u8>) {
             }
         }
     }
-    (out_w, rows, px)
+    Some((out_w, rows, px))
 }
 
 pub fn write_png(path: &Path, width: u32, height: u32, rgba: &[u8]) {
