@@ -51,36 +51,53 @@ pub fn goldens() -> Vec<Golden> {
             }
             continue;
         }
-        let mut e = Encoder::new();
+        // Inputs come from fixture generators; an operator that refuses 2D inputs (volumes) gets
+        // 3D ones, and the first size it accepts is its golden.
         let cube = def.inputs.iter().any(|i| i.kind == Kind::Cube);
-        e.size(2, if cube { [64, 64, 1] } else { [128, 128, 1] });
-        let mut present = 0u8;
-        let mut optional = 0;
-        for (k, input) in def.inputs.iter().enumerate() {
-            // Optional inputs: the golden uses every other one, so presence bits are exercised.
-            if input.optional {
-                optional += 1;
-                if k % 2 == 1 {
-                    continue;
-                }
-                present |= 1 << (optional - 1);
+        let sizes: &[(u8, [u32; 3])] = if cube { &[(2, [64, 64, 1])] } else { &[(2, [128, 128, 1]), (3, [32, 32, 32])] };
+        let mut accepted = None;
+        for (dims, size) in sizes {
+            let bytes = with_fixtures(def, *dims, *size);
+            if Program::load(&bytes, &Limits::default()).is_ok() {
+                accepted = Some(bytes);
+                break;
             }
-            let fixture = if input.kind == Kind::Cube {
-                "sky"
-            } else {
-                FIXTURES[k % FIXTURES.len()]
-            };
-            e.op_defaults(op(fixture), 0).unwrap();
         }
-        e.op_defaults(def, present).unwrap();
-        e.output();
-        out.push(Golden {
-            name: def.name.to_string(),
-            bytes: e.finish(),
-        });
+        let bytes = accepted.unwrap_or_else(|| panic!("{}: no fixture size validates", def.name));
+        out.push(Golden { name: def.name.to_string(), bytes });
     }
     out
 }
+
+/// `def` at its defaults, its inputs fed by fixtures at the given size.
+fn with_fixtures(def: &OpDef, dims: u8, size: [u32; 3]) -> Vec<u8> {
+    let mut e = Encoder::new();
+    e.size(dims, size);
+    let mut present = 0u8;
+    let mut optional = 0;
+    for (k, input) in def.inputs.iter().enumerate() {
+        // Optional inputs: the golden uses every other one, so presence bits are exercised.
+        if input.optional {
+            optional += 1;
+            if k % 2 == 1 {
+                continue;
+            }
+            present |= 1 << (optional - 1);
+        }
+        let fixture = match input.kind {
+            Kind::Cube => "sky",
+            Kind::Field => FIXTURES[k % FIXTURES.len()],
+            Kind::Mesh => MESH_FIXTURE,
+        };
+        e.op_defaults(op(fixture), 0).unwrap();
+    }
+    e.op_defaults(def, present).unwrap();
+    e.output();
+    e.finish()
+}
+
+/// The generator that feeds mesh inputs (none of the operators takes a mesh yet).
+pub const MESH_FIXTURE: &str = "white_noise";
 
 pub fn load(bytes: &[u8]) -> ValidatedProgram {
     Program::load(bytes, &Limits::default()).unwrap_or_else(|e| panic!("{e}"))
