@@ -23,6 +23,10 @@ pub use def::{
     Category, InferCtx, Inferred, InputDef, OpCtx, OpDef, ParamDef, ParamDefault, Params, TypeError,
 };
 pub use noise::{perlin_point, perlin_row};
+pub use sky::{
+    CLOUD_PERIOD, CloudLayer, GLOW_PEAK, GROUND_NADIR, SkyElement, SkyGradient, Sun, angle_between,
+    blend, cube, paint, pow01,
+};
 pub use voronoi::{voronoi_brute_force, voronoi_field};
 
 use crate::codec::Codec;
@@ -685,18 +689,18 @@ pub static OPS: [OpDef; 27] = [
             colour(
                 meta!("horizon"),
                 meta!("Horizon colour"),
-                [230, 200, 170, 255],
+                [235, 215, 190, 255],
             ),
             colour(
                 meta!("start"),
                 meta!("Colour near the sun"),
-                [255, 235, 190, 255],
+                [255, 225, 170, 255],
             ),
-            colour(meta!("base"), meta!("Base colour"), [110, 160, 225, 255]),
+            colour(meta!("base"), meta!("Base colour"), [110, 165, 230, 255]),
             colour(
                 meta!("end"),
                 meta!("Colour opposite the sun"),
-                [40, 80, 170, 255],
+                [60, 105, 195, 255],
             ),
             AZIMUTH,
             ELEVATION,
@@ -734,14 +738,14 @@ pub static OPS: [OpDef; 27] = [
                 1.0,
                 0.006_801_605,
             ),
-            colour(meta!("colour"), meta!("Colour"), [255, 245, 220, 255]),
+            colour(meta!("colour"), meta!("Colour"), [255, 252, 240, 255]),
             num(
                 meta!("edge"),
                 meta!("Edge exponent"),
                 Codec::Small,
                 0.0,
                 256.0,
-                4.0,
+                16.0,
             ),
             num(
                 meta!("glow"),
@@ -749,7 +753,7 @@ pub static OPS: [OpDef; 27] = [
                 Codec::Small,
                 0.0,
                 4.0,
-                0.25,
+                0.5,
             ),
         ],
         sized: false,
@@ -814,7 +818,7 @@ pub static OPS: [OpDef; 27] = [
                 Codec::Q8,
                 0.0,
                 1.0,
-                0.498_039_22,
+                0.4,
             ),
             colour(meta!("colour"), meta!("Colour"), [250, 250, 255, 255]),
             num(
@@ -827,7 +831,7 @@ pub static OPS: [OpDef; 27] = [
             ),
         ],
         sized: false,
-        infer: sky::infer_same_cube,
+        infer: sky::infer_clouds,
         run: sky::run_clouds,
     },
 ];
