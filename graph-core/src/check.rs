@@ -1,0 +1,261 @@
+//! Graph validation: cycles, unknown operators, type mismatches, missing inputs, and parameter
+//! values out of range or not finite — each refused with the node named.
+//!
+//! Cycle detection is iterative (Kahn's algorithm, then a walk back along inputs to name a node
+//! that is really on the cycle), so a 100,000-node chain does not touch the call stack. A graph with
+//! a cycle can still be edited, saved and loaded; it is never compiled.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use grotto_runtime::Kind;
+use grotto_runtime::codec::Codec;
+
+use crate::model::{Graph, NodeId};
+use crate::registry::registry;
+use crate::value::ParamValue;
+
+/// Why a graph cannot be compiled. Every variant names the node at fault.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum GraphError {
+    #[error("node {node}: unknown operator \"{op}\"")]
+    UnknownOperator { node: NodeId, op: String },
+    #[error("node {node} is on a cycle")]
+    Cycle { node: NodeId },
+    #[error(
+        "node {node}: input \"{input}\" takes a {expected:?}, but node {from} gives a {found:?}"
+    )]
+    TypeMismatch {
+        node: NodeId,
+        input: String,
+        expected: Kind,
+        from: NodeId,
+        found: Kind,
+    },
+    #[error("node {node}: input \"{input}\" is not connected")]
+    MissingInput { node: NodeId, input: String },
+    #[error("node {node}: a link into input {input}, which the operator does not have")]
+    NoSuchInput { node: NodeId, input: u8 },
+    #[error("node {node}: a link from node {from}, which does not exist")]
+    DanglingLink { node: NodeId, from: NodeId },
+    #[error("node {node}: parameter \"{param}\" = {value} is outside {min}..={max}")]
+    OutOfRange {
+        node: NodeId,
+        param: String,
+        value: f32,
+        min: f32,
+        max: f32,
+    },
+    #[error("node {node}: parameter \"{param}\" is not a finite number")]
+    NotFinite { node: NodeId, param: String },
+    #[error("node {node}: parameter \"{param}\" has the wrong kind of value for its type")]
+    BadValue { node: NodeId, param: String },
+    #[error("output \"{name}\" names node {node}, which does not exist")]
+    MissingOutputNode { name: String, node: NodeId },
+    #[error("the graph has no outputs")]
+    NoOutputs,
+    #[error("node {node}: more than 256 values shared at once")]
+    TooManyShared { node: NodeId },
+    /// The runtime's validator refused the compiled program (sizes that do not match, a volume
+    /// operator given a 2D field, a size above the limits, ...).
+    #[error("node {node}: {message}")]
+    Runtime { node: NodeId, message: String },
+}
+
+impl GraphError {
+    /// The node the error is about, if any.
+    pub fn node(&self) -> Option<NodeId> {
+        use GraphError as E;
+        match self {
+            E::UnknownOperator { node, .. }
+            | E::Cycle { node }
+            | E::TypeMismatch { node, .. }
+            | E::MissingInput { node, .. }
+            | E::NoSuchInput { node, .. }
+            | E::DanglingLink { node, .. }
+            | E::OutOfRange { node, .. }
+            | E::NotFinite { node, .. }
+            | E::BadValue { node, .. }
+            | E::MissingOutputNode { node, .. }
+            | E::TooManyShared { node }
+            | E::Runtime { node, .. } => Some(*node),
+            E::NoOutputs => None,
+        }
+    }
+}
+
+/// A node on a cycle, if the graph has one.
+pub fn find_cycle(graph: &Graph) -> Option<NodeId> {
+    let mut indegree: BTreeMap<NodeId, usize> = graph.nodes.keys().map(|id| (*id, 0)).collect();
+    let mut out_edges: BTreeMap<NodeId, Vec<NodeId>> = BTreeMap::new();
+    for l in &graph.links {
+        if graph.nodes.contains_key(&l.from) && graph.nodes.contains_key(&l.to) {
+            *indegree.entry(l.to).or_default() += 1;
+            out_edges.entry(l.from).or_default().push(l.to);
+        }
+    }
+    let mut ready: Vec<NodeId> = indegree
+        .iter()
+        .filter(|(_, d)| **d == 0)
+        .map(|(id, _)| *id)
+        .collect();
+    while let Some(n) = ready.pop() {
+        for to in out_edges.get(&n).map(Vec::as_slice).unwrap_or(&[]) {
+            if let Some(d) = indegree.get_mut(to) {
+                *d -= 1;
+                if *d == 0 {
+                    ready.push(*to);
+                }
+            }
+        }
+        indegree.remove(&n);
+    }
+    // What remains is on a cycle or downstream of one; walking back along inputs that remain
+    // must revisit a node, and that node is on a cycle.
+    let remaining: BTreeSet<NodeId> = indegree.keys().copied().collect();
+    let mut at = *remaining.first()?;
+    let mut seen = BTreeSet::new();
+    while seen.insert(at) {
+        at = graph
+            .links
+            .iter()
+            .find(|l| l.to == at && remaining.contains(&l.from))
+            .map(|l| l.from)?;
+    }
+    Some(at)
+}
+
+/// Checks one node: its operator is known, every link into it comes from an existing node of the
+/// right kind into an existing input, required inputs are connected, parameters fit and are in
+/// range and finite.
+pub fn check_node(graph: &Graph, id: NodeId, errors: &mut Vec<GraphError>) {
+    let Some(node) = graph.nodes.get(&id) else {
+        return;
+    };
+    let Some(info) = registry().get(&node.op) else {
+        errors.push(GraphError::UnknownOperator {
+            node: id,
+            op: node.op.clone(),
+        });
+        return;
+    };
+    let lo = crate::model::Link {
+        to: id,
+        input: 0,
+        from: NodeId(0),
+    };
+    for l in graph.links.range(lo..).take_while(|l| l.to == id) {
+        let Some(pin) = info.inputs.get(usize::from(l.input)) else {
+            errors.push(GraphError::NoSuchInput {
+                node: id,
+                input: l.input,
+            });
+            continue;
+        };
+        let Some(from) = graph.nodes.get(&l.from) else {
+            errors.push(GraphError::DanglingLink {
+                node: id,
+                from: l.from,
+            });
+            continue;
+        };
+        if let Some(from_info) = registry().get(&from.op)
+            && from_info.output != pin.kind
+        {
+            errors.push(GraphError::TypeMismatch {
+                node: id,
+                input: pin.name.to_string(),
+                expected: pin.kind,
+                from: l.from,
+                found: from_info.output,
+            });
+        }
+    }
+    for (i, pin) in info.inputs.iter().enumerate() {
+        if !pin.optional && graph.input_link(id, i as u8).is_none() {
+            errors.push(GraphError::MissingInput {
+                node: id,
+                input: pin.name.to_string(),
+            });
+        }
+    }
+    for p in &info.params {
+        let Some(value) = node.params.get(p.name) else {
+            continue;
+        };
+        let param = p.name.to_string();
+        if !value.fits(p.def) {
+            errors.push(GraphError::BadValue { node: id, param });
+            continue;
+        }
+        if !value.is_finite() {
+            errors.push(GraphError::NotFinite { node: id, param });
+            continue;
+        }
+        let out_of_range = |v: f32| v < p.min || v > p.max;
+        match value {
+            ParamValue::Num(v) if out_of_range(*v) => {
+                errors.push(GraphError::OutOfRange {
+                    node: id,
+                    param,
+                    value: *v,
+                    min: p.min,
+                    max: p.max,
+                });
+            }
+            ParamValue::Num(v) if matches!(p.def.codec, Codec::Enum(_)) && v.fract() != 0.0 => {
+                errors.push(GraphError::BadValue { node: id, param });
+            }
+            ParamValue::Stops(s)
+                if s.is_empty() || s.len() > grotto_runtime::codec::MAX_GRADIENT_STOPS =>
+            {
+                errors.push(GraphError::BadValue { node: id, param });
+            }
+            ParamValue::Kernel {
+                dims,
+                taps,
+                weights,
+            } if !(1..=3).contains(dims)
+                || taps % 2 == 0
+                || *taps > grotto_runtime::codec::MAX_KERNEL_TAPS
+                || weights.len() != usize::from(*taps).pow(u32::from(*dims)) =>
+            {
+                errors.push(GraphError::BadValue { node: id, param });
+            }
+            ParamValue::Kernel { weights, .. } if weights.iter().any(|w| out_of_range(*w)) => {
+                let value = weights
+                    .iter()
+                    .copied()
+                    .find(|w| out_of_range(*w))
+                    .unwrap_or(0.0);
+                errors.push(GraphError::OutOfRange {
+                    node: id,
+                    param,
+                    value,
+                    min: p.min,
+                    max: p.max,
+                });
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Every problem in the whole graph (the editor shows them all), cycles first.
+pub fn validate(graph: &Graph) -> Vec<GraphError> {
+    let mut errors = Vec::new();
+    if let Some(node) = find_cycle(graph) {
+        errors.push(GraphError::Cycle { node });
+    }
+    for id in graph.nodes.keys() {
+        check_node(graph, *id, &mut errors);
+    }
+    for o in &graph.outputs {
+        if !graph.nodes.contains_key(&o.node) {
+            errors.push(GraphError::MissingOutputNode {
+                name: o.name.clone(),
+                node: o.node,
+            });
+        }
+    }
+    errors
+}

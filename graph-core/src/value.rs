@@ -1,0 +1,287 @@
+//! Parameter values as the graph holds them, their file form, and their quantisation.
+//!
+//! The graph holds what the user set; the bytecode holds that value quantised by the parameter's
+//! codec. [`quantised`] gives the value the bytecode will store, so the editor can show exactly
+//! what the intro computes. Values that do not fit their parameter (the wrong kind of value, or a
+//! parameter this build does not know) are kept as [`ParamValue::Raw`] so nothing in a file is lost.
+
+use grotto_runtime::codec::Codec;
+use grotto_runtime::encode;
+use grotto_runtime::ops::{ParamDef, ParamDefault, Params};
+use serde_json::{Value as Json, json};
+
+/// One gradient stop: position in [0, 1] and RGBA colour.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stop {
+    pub at: f32,
+    pub color: [f32; 4],
+}
+
+/// A parameter value.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamValue {
+    /// Scalars, integers, seeds and enum indices.
+    Num(f32),
+    /// RGBA in [0, 1].
+    Rgba([f32; 4]),
+    Stops(Vec<Stop>),
+    /// `taps^dims` weights, x fastest.
+    Kernel {
+        dims: u8,
+        taps: u8,
+        weights: Vec<f32>,
+    },
+    /// A value this build cannot interpret, kept verbatim from the file.
+    Raw(Json),
+}
+
+impl From<f32> for ParamValue {
+    fn from(v: f32) -> Self {
+        ParamValue::Num(v)
+    }
+}
+
+impl From<[f32; 4]> for ParamValue {
+    fn from(v: [f32; 4]) -> Self {
+        ParamValue::Rgba(v)
+    }
+}
+
+impl From<Vec<Stop>> for ParamValue {
+    fn from(v: Vec<Stop>) -> Self {
+        ParamValue::Stops(v)
+    }
+}
+
+impl ParamValue {
+    /// The default value of a parameter.
+    pub fn default_for(def: &ParamDef) -> ParamValue {
+        let u = grotto_runtime::codec::unorm8;
+        match def.default {
+            ParamDefault::Num(v) => ParamValue::Num(v),
+            ParamDefault::Rgba(c) => ParamValue::Rgba(c.map(u)),
+            ParamDefault::Stops(s) => ParamValue::Stops(
+                s.iter()
+                    .map(|s| Stop {
+                        at: u(s[0]),
+                        color: [u(s[1]), u(s[2]), u(s[3]), u(s[4])],
+                    })
+                    .collect(),
+            ),
+            ParamDefault::Kernel {
+                dims,
+                taps,
+                weights,
+            } => ParamValue::Kernel {
+                dims,
+                taps,
+                weights: weights.to_vec(),
+            },
+        }
+    }
+
+    /// Whether this value has the shape `def`'s codec takes (a colour for a colour, ...).
+    pub fn fits(&self, def: &ParamDef) -> bool {
+        matches!(
+            (def.codec, self),
+            (Codec::Rgba8, ParamValue::Rgba(_))
+                | (Codec::Gradient, ParamValue::Stops(_))
+                | (Codec::Kernel, ParamValue::Kernel { .. })
+                | (
+                    Codec::U8
+                        | Codec::Seed
+                        | Codec::UVar
+                        | Codec::Q8
+                        | Codec::Q16
+                        | Codec::Small
+                        | Codec::Enum(_),
+                    ParamValue::Num(_)
+                )
+        )
+    }
+
+    /// Every number in the value is finite.
+    pub fn is_finite(&self) -> bool {
+        match self {
+            ParamValue::Num(v) => v.is_finite(),
+            ParamValue::Rgba(c) => c.iter().all(|v| v.is_finite()),
+            ParamValue::Stops(s) => s
+                .iter()
+                .all(|s| s.at.is_finite() && s.color.iter().all(|v| v.is_finite())),
+            ParamValue::Kernel { weights, .. } => weights.iter().all(|v| v.is_finite()),
+            ParamValue::Raw(_) => true,
+        }
+    }
+
+    /// Calls `f` with this value as the runtime's encoder takes it.
+    pub fn with_runtime<R>(&self, f: impl FnOnce(&encode::ParamValue<'_>) -> R) -> Option<R> {
+        Some(match self {
+            ParamValue::Num(v) => f(&encode::ParamValue::Num(*v)),
+            ParamValue::Rgba(c) => f(&encode::ParamValue::Rgba(*c)),
+            ParamValue::Stops(s) => {
+                let stops: Vec<[f32; 5]> = s
+                    .iter()
+                    .map(|s| [s.at, s.color[0], s.color[1], s.color[2], s.color[3]])
+                    .collect();
+                f(&encode::ParamValue::Stops(&stops))
+            }
+            ParamValue::Kernel {
+                dims,
+                taps,
+                weights,
+            } => f(&encode::ParamValue::Kernel {
+                dims: *dims,
+                taps: *taps,
+                weights,
+            }),
+            ParamValue::Raw(_) => return None,
+        })
+    }
+
+    /// The value as decoded lanes say (the inverse of encoding; used by the decompiler).
+    pub fn from_lanes(def: &ParamDef, lanes: &mut Params<'_>) -> ParamValue {
+        match def.codec {
+            Codec::Rgba8 => ParamValue::Rgba(lanes.rgba()),
+            Codec::Gradient => ParamValue::Stops(
+                lanes
+                    .stops()
+                    .chunks_exact(5)
+                    .map(|s| Stop {
+                        at: s[0],
+                        color: [s[1], s[2], s[3], s[4]],
+                    })
+                    .collect(),
+            ),
+            Codec::Kernel => {
+                let (dims, taps, w) = lanes.kernel();
+                ParamValue::Kernel {
+                    dims,
+                    taps,
+                    weights: w.to_vec(),
+                }
+            }
+            _ => ParamValue::Num(lanes.f32()),
+        }
+    }
+
+    /// The file form: numbers as numbers, colours as `"#rrggbbaa"`, stops as
+    /// `[{"at": 0.5, "color": "#…"}]`, kernels as `{"dims", "taps", "weights"}`.
+    pub fn to_json(&self) -> Json {
+        match self {
+            ParamValue::Num(v) => json!(v),
+            ParamValue::Rgba(c) => json!(hex(c)),
+            ParamValue::Stops(s) => Json::Array(
+                s.iter()
+                    .map(|s| json!({"at": s.at, "color": hex(&s.color)}))
+                    .collect(),
+            ),
+            ParamValue::Kernel {
+                dims,
+                taps,
+                weights,
+            } => json!({"dims": dims, "taps": taps, "weights": weights}),
+            ParamValue::Raw(j) => j.clone(),
+        }
+    }
+
+    /// Reads the file form for parameter `def`; a value of the wrong shape is kept raw.
+    pub fn from_json(def: Option<&ParamDef>, j: &Json) -> ParamValue {
+        let parsed = def.and_then(|def| match def.codec {
+            Codec::Rgba8 => j.as_str().and_then(parse_hex).map(ParamValue::Rgba),
+            Codec::Gradient => j
+                .as_array()
+                .and_then(|a| {
+                    a.iter()
+                        .map(|s| {
+                            Some(Stop {
+                                at: s.get("at")?.as_f64()? as f32,
+                                color: parse_hex(s.get("color")?.as_str()?)?,
+                            })
+                        })
+                        .collect::<Option<Vec<_>>>()
+                })
+                .map(ParamValue::Stops),
+            Codec::Kernel => (|| {
+                let dims = u8::try_from(j.get("dims")?.as_u64()?).ok()?;
+                let taps = u8::try_from(j.get("taps")?.as_u64()?).ok()?;
+                let weights = j
+                    .get("weights")?
+                    .as_array()?
+                    .iter()
+                    .map(|w| w.as_f64().map(|w| w as f32))
+                    .collect::<Option<Vec<_>>>()?;
+                Some(ParamValue::Kernel {
+                    dims,
+                    taps,
+                    weights,
+                })
+            })(),
+            _ => j.as_f64().map(|v| ParamValue::Num(v as f32)),
+        });
+        parsed.unwrap_or_else(|| ParamValue::Raw(j.clone()))
+    }
+}
+
+/// The value `value` will have in the bytecode (and so in every evaluation): quantised by the
+/// parameter's codec. `None` if the value does not fit the parameter.
+pub fn quantised(def: &ParamDef, value: &ParamValue) -> Option<ParamValue> {
+    let lanes = value.with_runtime(|v| encode::quantise(def, v))??;
+    Some(ParamValue::from_lanes(def, &mut Params::new(&lanes)))
+}
+
+fn hex(c: &[f32; 4]) -> String {
+    let b = c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
+    format!("#{:02x}{:02x}{:02x}{:02x}", b[0], b[1], b[2], b[3])
+}
+
+fn parse_hex(s: &str) -> Option<[f32; 4]> {
+    let h = s.strip_prefix('#')?;
+    if !(h.len() == 8 || h.len() == 6) || !h.is_ascii() {
+        return None;
+    }
+    let byte = |i: usize| u8::from_str_radix(h.get(i..i + 2)?, 16).ok();
+    let a = if h.len() == 8 { byte(6)? } else { 255 };
+    Some([byte(0)?, byte(2)?, byte(4)?, a].map(grotto_runtime::codec::unorm8))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use grotto_runtime::ops;
+
+    #[test]
+    fn colours_round_trip_through_hex() {
+        let c = [0.1, 0.5, 1.0, 0.25];
+        let back = parse_hex(&hex(&c)).unwrap();
+        for i in 0..4 {
+            assert!((back[i] - c[i]).abs() <= 0.5 / 255.0 + 1e-6);
+        }
+        assert_eq!(parse_hex("#ff000080"), Some([1.0, 0.0, 0.0, 128.0 / 255.0]));
+        assert_eq!(parse_hex("#ff0000"), Some([1.0, 0.0, 0.0, 1.0]));
+        assert_eq!(parse_hex("ff0000"), None);
+        assert_eq!(parse_hex("#ff00zz"), None);
+        assert_eq!(parse_hex("#ééé"), None);
+    }
+
+    #[test]
+    fn quantised_values_are_what_the_runtime_computes_with() {
+        let perlin = ops::by_name("perlin").unwrap();
+        let persistence = &perlin.params[3];
+        let q = quantised(persistence, &ParamValue::Num(0.3)).unwrap();
+        let ParamValue::Num(v) = q else { panic!() };
+        assert_ne!(v, 0.3, "0.3 is not a half float");
+        assert!((v - 0.3).abs() < 1e-3);
+        // Quantising twice changes nothing.
+        assert_eq!(quantised(persistence, &q), Some(q));
+        // The wrong kind of value does not fit.
+        assert_eq!(quantised(persistence, &ParamValue::Rgba([0.0; 4])), None);
+    }
+
+    #[test]
+    fn wrong_shapes_in_files_are_kept_raw() {
+        let perlin = ops::by_name("perlin").unwrap();
+        let v = ParamValue::from_json(Some(&perlin.params[1]), &json!("four"));
+        assert_eq!(v, ParamValue::Raw(json!("four")));
+        assert_eq!(v.to_json(), json!("four"));
+    }
+}
