@@ -87,10 +87,12 @@ impl GraphError {
 pub fn find_cycle(graph: &Graph) -> Option<NodeId> {
     let mut indegree: BTreeMap<NodeId, usize> = graph.nodes.keys().map(|id| (*id, 0)).collect();
     let mut out_edges: BTreeMap<NodeId, Vec<NodeId>> = BTreeMap::new();
+    let mut in_edges: BTreeMap<NodeId, Vec<NodeId>> = BTreeMap::new();
     for l in &graph.links {
         if graph.nodes.contains_key(&l.from) && graph.nodes.contains_key(&l.to) {
             *indegree.entry(l.to).or_default() += 1;
             out_edges.entry(l.from).or_default().push(l.to);
+            in_edges.entry(l.to).or_default().push(l.from);
         }
     }
     let mut ready: Vec<NodeId> = indegree
@@ -115,11 +117,7 @@ pub fn find_cycle(graph: &Graph) -> Option<NodeId> {
     let mut at = *remaining.first()?;
     let mut seen = BTreeSet::new();
     while seen.insert(at) {
-        at = graph
-            .links
-            .iter()
-            .find(|l| l.to == at && remaining.contains(&l.from))
-            .map(|l| l.from)?;
+        at = in_edges.get(&at)?.iter().copied().find(|from| remaining.contains(from))?;
     }
     Some(at)
 }
