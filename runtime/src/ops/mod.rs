@@ -14,7 +14,10 @@
 mod combine;
 mod def;
 mod filter;
+mod midpoint;
 mod noise;
+mod perlin;
+mod perlin_rows;
 mod sky;
 mod voronoi;
 mod warp;
@@ -22,7 +25,9 @@ mod warp;
 pub use def::{
     Category, InferCtx, Inferred, InputDef, OpCtx, OpDef, ParamDef, ParamDefault, Params, TypeError,
 };
-pub use noise::{perlin_point, perlin_row};
+pub use midpoint::{midpoint_field, midpoint_raw};
+pub use perlin::{PerlinParams, perlin_point, perlin_reference};
+pub use perlin_rows::perlin_field;
 pub use voronoi::{voronoi_brute_force, voronoi_field};
 
 use crate::codec::Codec;
@@ -205,7 +210,7 @@ pub static OPS: [OpDef; 27] = [
                 Codec::Small,
                 0.0,
                 16.0,
-                1.0,
+                2.0,
             ),
         ],
         sized: true,
