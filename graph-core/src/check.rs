@@ -117,7 +117,11 @@ pub fn find_cycle(graph: &Graph) -> Option<NodeId> {
     let mut at = *remaining.first()?;
     let mut seen = BTreeSet::new();
     while seen.insert(at) {
-        at = in_edges.get(&at)?.iter().copied().find(|from| remaining.contains(from))?;
+        at = in_edges
+            .get(&at)?
+            .iter()
+            .copied()
+            .find(|from| remaining.contains(from))?;
     }
     Some(at)
 }

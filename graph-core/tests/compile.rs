@@ -14,7 +14,12 @@ fn per_operator_graphs() -> Vec<(String, Graph)> {
         let mut best = None;
         for size in [Size::d2(32, 32), Size::d3(16, 16, 16)] {
             let mut g = Graph::new();
-            g.size = if def.inputs.iter().any(|i| i.kind == Kind::Cube) || def.output == Kind::Cube { Size::d2(16, 16) } else { size };
+            g.size = if def.inputs.iter().any(|i| i.kind == Kind::Cube) || def.output == Kind::Cube
+            {
+                Size::d2(16, 16)
+            } else {
+                size
+            };
             let id = g.add(Node::new(def.name));
             for (k, input) in def.inputs.iter().enumerate() {
                 if input.optional && k % 2 == 1 {
@@ -27,7 +32,10 @@ fn per_operator_graphs() -> Vec<(String, Graph)> {
                 let f = g.add(Node::new(feeder));
                 g.connect(f, id, k as u8);
             }
-            g.outputs.push(Output { name: "out".into(), node: id });
+            g.outputs.push(Output {
+                name: "out".into(),
+                node: id,
+            });
             if compile(&g).is_ok() {
                 best = Some(g);
                 break;
@@ -54,7 +62,11 @@ fn shared_graph() -> (Graph, [NodeId; 6]) {
     let mut g = Graph::new();
     g.size = Size::d2(64, 64);
     let noise = g.add(Node::new("perlin").with("octaves", 4.0));
-    let cells = g.add(Node::new("voronoi").with("count", 9.0).sized(Size::d2(64, 64)));
+    let cells = g.add(
+        Node::new("voronoi")
+            .with("count", 9.0)
+            .sized(Size::d2(64, 64)),
+    );
     let sum = g.add(Node::new("add"));
     let twice = g.add(Node::new("multiply"));
     let colour = g.add(Node::new("gradient"));
@@ -64,9 +76,18 @@ fn shared_graph() -> (Graph, [NodeId; 6]) {
     g.connect(sum, twice, 0);
     g.connect(sum, twice, 1);
     g.connect(twice, colour, 0);
-    g.outputs.push(Output { name: "colour".into(), node: colour });
-    g.outputs.push(Output { name: "height".into(), node: sum });
-    g.outputs.push(Output { name: "noise".into(), node: small });
+    g.outputs.push(Output {
+        name: "colour".into(),
+        node: colour,
+    });
+    g.outputs.push(Output {
+        name: "height".into(),
+        node: sum,
+    });
+    g.outputs.push(Output {
+        name: "noise".into(),
+        node: small,
+    });
     (g, [noise, cells, sum, twice, colour, small])
 }
 
@@ -106,7 +127,10 @@ fn the_same_graph_gives_the_same_bytes_whatever_the_node_ids_or_order() {
         h.connect(map[&l.from], map[&l.to], l.input);
     }
     for o in &g.outputs {
-        h.outputs.push(Output { name: o.name.clone(), node: map[&o.node] });
+        h.outputs.push(Output {
+            name: o.name.clone(),
+            node: map[&o.node],
+        });
     }
     assert_eq!(compile(&h).unwrap().bytes, reference);
 }
@@ -133,23 +157,40 @@ fn each_validation_error_names_its_node() {
     let b = g.add(Node::new("invert"));
     g.connect(a, b, 0);
     g.connect(b, a, 0);
-    g.outputs.push(Output { name: "o".into(), node: b });
+    g.outputs.push(Output {
+        name: "o".into(),
+        node: b,
+    });
     assert!(matches!(error_of(&g), GraphError::Cycle { node } if node == a || node == b));
     assert!(find_cycle(&g).is_some());
 
     // Missing input.
     let mut g = Graph::new();
     let inv = g.add(Node::new("invert"));
-    g.outputs.push(Output { name: "o".into(), node: inv });
-    assert_eq!(error_of(&g), GraphError::MissingInput { node: inv, input: "in".into() });
+    g.outputs.push(Output {
+        name: "o".into(),
+        node: inv,
+    });
+    assert_eq!(
+        error_of(&g),
+        GraphError::MissingInput {
+            node: inv,
+            input: "in".into()
+        }
+    );
 
     // Type mismatch: a field into a cube input.
     let mut g = Graph::new();
     let n = g.add(Node::new("perlin"));
     let sun = g.add(Node::new("sun"));
     g.connect(n, sun, 0);
-    g.outputs.push(Output { name: "o".into(), node: sun });
-    assert!(matches!(error_of(&g), GraphError::TypeMismatch { node, expected: Kind::Cube, found: Kind::Field, .. } if node == sun));
+    g.outputs.push(Output {
+        name: "o".into(),
+        node: sun,
+    });
+    assert!(
+        matches!(error_of(&g), GraphError::TypeMismatch { node, expected: Kind::Cube, found: Kind::Field, .. } if node == sun)
+    );
 
     // Out of range, NaN, the wrong kind of value, unknown operator.
     for (value, is) in [
@@ -160,7 +201,10 @@ fn each_validation_error_names_its_node() {
     ] {
         let mut g = Graph::new();
         let p = g.add(Node::new("perlin").with("octaves", value));
-        g.outputs.push(Output { name: "o".into(), node: p });
+        g.outputs.push(Output {
+            name: "o".into(),
+            node: p,
+        });
         let e = error_of(&g);
         assert_eq!(e.node(), Some(p));
         match is {
@@ -171,8 +215,17 @@ fn each_validation_error_names_its_node() {
     }
     let mut g = Graph::new();
     let u = g.add(Node::new("teleport"));
-    g.outputs.push(Output { name: "o".into(), node: u });
-    assert_eq!(error_of(&g), GraphError::UnknownOperator { node: u, op: "teleport".into() });
+    g.outputs.push(Output {
+        name: "o".into(),
+        node: u,
+    });
+    assert_eq!(
+        error_of(&g),
+        GraphError::UnknownOperator {
+            node: u,
+            op: "teleport".into()
+        }
+    );
 
     // Shapes the runtime refuses: two sizes into one add, named at the add.
     let mut g = Graph::new();
@@ -181,9 +234,15 @@ fn each_validation_error_names_its_node() {
     let sum = g.add(Node::new("add"));
     g.connect(x, sum, 0);
     g.connect(y, sum, 1);
-    g.outputs.push(Output { name: "o".into(), node: sum });
+    g.outputs.push(Output {
+        name: "o".into(),
+        node: sum,
+    });
     let e = error_of(&g);
-    assert!(matches!(e, GraphError::Runtime { node, .. } if node == sum), "{e}");
+    assert!(
+        matches!(e, GraphError::Runtime { node, .. } if node == sum),
+        "{e}"
+    );
 
     // No outputs.
     assert_eq!(error_of(&Graph::new()), GraphError::NoOutputs);
@@ -200,7 +259,10 @@ fn a_100000_node_chain_compiles_and_its_cycle_is_found_without_recursion() {
         g.connect(last, n, 0);
         last = n;
     }
-    g.outputs.push(Output { name: "o".into(), node: last });
+    g.outputs.push(Output {
+        name: "o".into(),
+        node: last,
+    });
     let c = compile(&g).unwrap();
     assert_eq!(c.spans.len(), 100_000 + 3);
     // Close the loop: constant has no input, so make the first invert read the last.
@@ -219,7 +281,10 @@ fn quantised_values_are_what_runs() {
     let build = |v: ParamValue| {
         let mut g = Graph::new();
         let n = g.add(Node::new("perlin").with("persistence", v));
-        g.outputs.push(Output { name: "o".into(), node: n });
+        g.outputs.push(Output {
+            name: "o".into(),
+            node: n,
+        });
         compile(&g).unwrap().bytes
     };
     assert_eq!(build(ParamValue::Num(0.3)), build(q));

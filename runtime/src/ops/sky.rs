@@ -349,7 +349,9 @@ impl CloudLayer {
 impl SkyElement for CloudLayer {
     fn colour(&self, u: [f32; 3]) -> [f32; 4] {
         let c = self.colour;
-        let a = self.opacity_with(u, super::perlin_point);
+        let a = self.opacity_with(u, |seed, octaves, persistence, pos, period| {
+            super::perlin_point(seed, period, octaves, persistence, pos)
+        });
         [c[0], c[1], c[2], c[3] * a]
     }
 }
