@@ -156,6 +156,17 @@ impl Evaluator {
         let compiled = compile_with(graph, &options)?;
         let keys = instruction_keys(&compiled);
         self.clock += 1;
+        // The node itself is cached: nothing to run.
+        if let Some(root) = keys.iter().rev().flatten().next()
+            && let Some(e) = self.cache.get_mut(root)
+        {
+            e.last_used = self.clock;
+            self.stats.hits += 1;
+            return Ok(Evaluation {
+                value: e.value.clone(),
+                seconds: Vec::new(),
+            });
+        }
         let mut observer = CacheObserver {
             evaluator: self,
             keys: &keys,

@@ -230,7 +230,8 @@ pub fn quantised(def: &ParamDef, value: &ParamValue) -> Option<ParamValue> {
 }
 
 fn hex(c: &[f32; 4]) -> String {
-    let b = c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
+    // The encoder's own quantiser, so the file holds the byte the bytecode will.
+    let b = c.map(|v| grotto_runtime::codec::quantise_steps(v, 0.0, 1.0, 255) as u8);
     format!("#{:02x}{:02x}{:02x}{:02x}", b[0], b[1], b[2], b[3])
 }
 
