@@ -304,3 +304,76 @@ fn size_map_adds_up() {
         assert!(m.nodes.contains_key(&id), "{id} has no size entry");
     }
 }
+
+mod random_graphs {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Random DAGs of field operators: each node picks an operator taking fields and links each
+    /// required input to an earlier node (or to a fresh generator), all at one size.
+    fn build(choices: &[(u8, u8, u8, u8)]) -> Graph {
+        let field_ops: Vec<&str> = registry()
+            .operators
+            .iter()
+            .filter(|o| o.output == Kind::Field && o.inputs.iter().all(|i| i.kind == Kind::Field))
+            .map(|o| o.name)
+            .collect();
+        let mut g = Graph::new();
+        g.size = Size::d2(16, 8);
+        let mut nodes: Vec<NodeId> = Vec::new();
+        for &(op, a, b, param) in choices {
+            let name = field_ops[usize::from(op) % field_ops.len()];
+            let info = registry().get(name).unwrap();
+            let mut node = Node::new(name);
+            // Set one parameter to a random in-range value.
+            if let Some(p) = info.params.iter().find(|p| matches!(p.default, ParamValue::Num(_))) {
+                let t = f32::from(param) / 255.0;
+                let mut v = p.min + (p.max - p.min) * t;
+                if p.step == Some(1.0) {
+                    v = v.round();
+                }
+                node = node.with(p.name, v);
+            }
+            let id = g.add(node);
+            for (k, pin) in info.inputs.iter().enumerate() {
+                let pick = if k == 0 { a } else { b.wrapping_add(k as u8 * 37) };
+                if pin.optional && pick % 3 == 0 {
+                    continue;
+                }
+                let from = if nodes.is_empty() || pick % 5 == 0 {
+                    let gen_name = ["perlin", "voronoi", "white_noise", "midpoint", "constant"][usize::from(pick) % 5];
+                    g.add(Node::new(gen_name))
+                } else {
+                    nodes[usize::from(pick) % nodes.len()]
+                };
+                g.connect(from, id, k as u8);
+            }
+            nodes.push(id);
+        }
+        if let Some(last) = nodes.last() {
+            g.outputs.push(Output { name: "out".into(), node: *last });
+        }
+        if nodes.len() > 2 {
+            g.outputs.push(Output { name: "mid".into(), node: nodes[nodes.len() / 2] });
+        }
+        g
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+        #[test]
+        fn random_valid_graphs_compile_validate_and_run(choices in proptest::collection::vec(any::<(u8, u8, u8, u8)>(), 1..24)) {
+            let g = build(&choices);
+            prop_assert!(validate(&g).is_empty(), "{:?}", validate(&g));
+            let c = compile(&g).map_err(|e| TestCaseError::fail(e.to_string()))?;
+            let outputs = Executor::with_threads(2).run(&c.program).unwrap();
+            prop_assert_eq!(outputs.len(), g.outputs.len());
+            for v in &outputs {
+                prop_assert!(v.field().unwrap().data().iter().all(|x| !x.is_nan()));
+            }
+            let back = decompile(&c.bytes).unwrap();
+            prop_assert_eq!(compile(&back).unwrap().bytes, c.bytes);
+        }
+    }
+}
