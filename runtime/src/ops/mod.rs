@@ -23,7 +23,7 @@ pub use def::{
     Category, InferCtx, Inferred, InputDef, OpCtx, OpDef, ParamDef, ParamDefault, Params, TypeError,
 };
 pub use noise::{perlin_point, perlin_row};
-pub use voronoi::{voronoi_brute_force, voronoi_field};
+pub use voronoi::{VoronoiMode, voronoi_brute_force, voronoi_field, voronoi_points};
 
 use crate::codec::Codec;
 use crate::field::Kind;

@@ -1,0 +1,485 @@
+//! The pruned search behind [`super::voronoi_field`] (V3).
+//!
+//! Points are sorted into a grid of buckets of about one point each (`buckets.rs`). The field is
+//! cut into parallel blocks (bands of 64 rows in 2D, slabs of 8 slices in 3D, the whole row in
+//! 1D); each block is taken bucket by bucket, and each bucket's box is halved along every axis
+//! longer than a leaf (16, 16×16 or 16×8×8 samples) down to leaves. Every box keeps the
+//! candidates of its parent that may still be among the `k` nearest (k = 1 for F1, 2 otherwise)
+//! of some sample in it:
+//!
+//! * for each candidate, per axis, the smallest and largest toroidal distance to the box (the
+//!   distance along a circle is a tent: 0 at the point, `n/2` at its antipode, so both bounds come
+//!   from the box ends unless the point or its antipode lies inside);
+//! * `U` = the k-th smallest of the largest distances: every sample of the box has at least `k`
+//!   points within `U`;
+//! * candidates whose smallest distance exceeds `U` cannot be among the k nearest anywhere in
+//!   the box, and are dropped.
+//!
+//! A bucket's first list comes from a window of buckets around it, grown until every point
+//! outside the window is farther than `U` from the bucket.
+//!
+//! Both bounds are widened by a relative margin of 2⁻¹⁶ and an absolute one of `Σ n_k² · 2⁻²⁰`,
+//! far more than the rounding of the per-sample formula (each axis term is within `n_k² · 2⁻²²` of
+//! the exact value) and of the bounds themselves, so a dropped point is never one of the k nearest,
+//! and the minimum over the kept points is the same float as over all points. Extra candidates
+//! only cost time.
+//!
+//! A leaf precomputes, per candidate, `tx²` for its 16 columns, `ty²` for its rows and `tz²` for
+//! its slices; a row of samples is then `tx² + (ty² + tz²)` and a running minimum (two for F2):
+//! one add and one or three min/max per candidate per sample, over 16 lanes, which the compiler
+//! turns into SIMD code.
+//!
+//! Rejected: filtering the whole block's points down a box hierarchy without buckets (a box much
+//! larger than the cells has a large `U` and keeps nearly every point, so 4096 points cost more
+//! to prune than to evaluate), and per-sample searches (the thesis's tree of point pairs, or
+//! buckets scanned in rings per sample), which prune better per sample but walk branchy code for
+//! every sample and do not vectorise.
+
+use alloc::vec::Vec;
+use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+
+use crate::exec::ExecError;
+use crate::field::{Field, Shape};
+use crate::ops::def::oom;
+use crate::par::Par;
+
+use super::buckets::{Buckets, bucket_count, bucket_extent, buffer};
+use super::{VoronoiMode, axis_distance, axis_term, cell_value, insert, max, min, normalise};
+
+/// Samples of a leaf along x: the width of the vectorised loops.
+const LANES: usize = 16;
+
+/// Relative widening of the pruning bounds (see the module docs).
+const MARGIN_REL: f32 = 1.0 / 65_536.0;
+
+/// Leaf size per axis for a field of `dims` axes.
+fn leaf_size(dims: u8) -> [u32; 3] {
+    match dims {
+        1 => [16, 1, 1],
+        2 => [16, 16, 1],
+        _ => [16, 8, 8],
+    }
+}
+
+/// Rows (`y + z·h`) per parallel block; whole slabs in 3D.
+fn block_rows(shape: Shape) -> usize {
+    match shape.dims {
+        1 => 1,
+        2 => 64,
+        _ => shape.height() as usize * 8,
+    }
+}
+
+/// Temporary bytes for `count` points on `shape`: the buckets, and per block being computed the
+/// candidate lists of every level, two bound buffers and the leaf's axis tables.
+pub(super) fn scratch_bytes(shape: Shape, count: u32) -> u64 {
+    let leaf = leaf_size(shape.dims);
+    let extent = bucket_extent(shape, leaf, count);
+    let buckets: u64 = bucket_count(shape, extent)
+        .iter()
+        .map(|&c| u64::from(c))
+        .product();
+    let depth = (0..3)
+        .map(|k| {
+            let leaves = extent[k].div_ceil(leaf[k]).max(1);
+            u64::from(leaves.next_power_of_two().trailing_zeros())
+        })
+        .max()
+        .unwrap_or(0);
+    let per_point = 12 + 12 * (depth + 2) + 8 + 3 * 4 * LANES as u64;
+    8 * (buckets + 1) + u64::from(count) * per_point
+}
+
+/// An allocation failed inside a block.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Oom;
+
+/// A box of samples, half-open per axis.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Region {
+    pub lo: [u32; 3],
+    pub hi: [u32; 3],
+}
+
+impl Region {
+    fn intersect(&self, other: &Region) -> Region {
+        Region {
+            lo: core::array::from_fn(|k| self.lo[k].max(other.lo[k])),
+            hi: core::array::from_fn(|k| self.hi[k].min(other.hi[k])),
+        }
+    }
+}
+
+/// What every block shares.
+#[derive(Debug)]
+struct Grid {
+    /// Axis sizes as floats (1 on unused axes).
+    n: [f32; 3],
+    half: [f32; 3],
+    size: [u32; 3],
+    dims: u8,
+    leaf: [u32; 3],
+    /// Absolute widening of the bounds, in squared samples.
+    margin: f32,
+    /// Nearest points each sample needs.
+    k: usize,
+    mode: VoronoiMode,
+}
+
+impl Grid {
+    fn new(shape: Shape, mode: VoronoiMode) -> Self {
+        let n = super::size_f32(shape);
+        Grid {
+            n,
+            half: n.map(|v| v * 0.5),
+            size: shape.size,
+            dims: shape.dims,
+            leaf: leaf_size(shape.dims),
+            margin: (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) * (1.0 / 1_048_576.0),
+            k: mode.nearest(),
+            mode,
+        }
+    }
+
+    /// The box of the block whose first row is `first_row` (rows are `y + z·h`).
+    fn block_region(&self, first_row: usize, rows: usize) -> Region {
+        let [w, h, d] = self.size;
+        if self.dims == 3 {
+            let h = h as usize;
+            Region {
+                lo: [0, 0, (first_row / h) as u32],
+                hi: [w, h as u32, ((first_row + rows) / h).min(d as usize) as u32],
+            }
+        } else {
+            Region {
+                lo: [0, first_row as u32, 0],
+                hi: [w, (first_row + rows).min(h as usize) as u32, 1],
+            }
+        }
+    }
+}
+
+/// Candidate points, structure of arrays.
+#[derive(Debug, Default)]
+pub(super) struct Cands {
+    pub x: Vec<f32>,
+    pub y: Vec<f32>,
+    pub z: Vec<f32>,
+}
+
+impl Cands {
+    fn with_capacity(n: usize) -> Result<Self, Oom> {
+        let mut c = Cands::default();
+        for v in [&mut c.x, &mut c.y, &mut c.z] {
+            v.try_reserve_exact(n).map_err(|_| Oom)?;
+        }
+        Ok(c)
+    }
+
+    fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn clear(&mut self) {
+        self.x.clear();
+        self.y.clear();
+        self.z.clear();
+    }
+
+    /// Within capacity (every list holds at most all the points), so this never allocates.
+    fn push(&mut self, x: f32, y: f32, z: f32) {
+        self.x.push(x);
+        self.y.push(y);
+        self.z.push(z);
+    }
+}
+
+/// One block's working memory.
+struct Search<'g> {
+    grid: &'g Grid,
+    buckets: &'g Buckets,
+    /// Candidates per level of the box hierarchy: level 0 holds the points gathered around a
+    /// bucket, level 1 those its samples may need, each further level those of a half box.
+    levels: Vec<Cands>,
+    lo: Vec<f32>,
+    hi: Vec<f32>,
+    tx: Vec<[f32; LANES]>,
+    ty: Vec<[f32; LANES]>,
+    tz: Vec<[f32; LANES]>,
+}
+
+impl<'g> Search<'g> {
+    fn new(grid: &'g Grid, buckets: &'g Buckets, points: usize) -> Result<Self, Oom> {
+        let mut levels = Vec::new();
+        levels.try_reserve(16).map_err(|_| Oom)?;
+        levels.push(Cands::with_capacity(points)?);
+        levels.push(Cands::with_capacity(points)?);
+        Ok(Search {
+            grid,
+            buckets,
+            levels,
+            lo: buffer(points, 0.0)?,
+            hi: buffer(points, 0.0)?,
+            tx: buffer(points, [0.0; LANES])?,
+            ty: buffer(points, [0.0; LANES])?,
+            tz: buffer(points, [0.0; LANES])?,
+        })
+    }
+
+    /// Computes the unnormalised values of the block `region` into `out` (its rows, from
+    /// `first_row`), bucket by bucket; returns their maximum.
+    fn block(&mut self, region: Region, out: &mut [f32], first_row: usize) -> Result<f32, Oom> {
+        let e = self.buckets.extent;
+        let first: [u32; 3] = core::array::from_fn(|k| region.lo[k] / e[k]);
+        let last: [u32; 3] = core::array::from_fn(|k| (region.hi[k] - 1) / e[k]);
+        let mut m = 0.0f32;
+        for bz in first[2]..=last[2] {
+            for by in first[1]..=last[1] {
+                for bx in first[0]..=last[0] {
+                    let b = [bx, by, bz];
+                    let t = self.buckets.region(b).intersect(&region);
+                    self.start(b, &t);
+                    m = max(m, self.descend(1, t, out, first_row)?);
+                }
+            }
+        }
+        Ok(m)
+    }
+
+    /// Fills level 1 with the candidates of `t`, a part of bucket `b`: gathers the buckets within
+    /// a growing window around `b` until no point outside it can be among the k nearest of `t`.
+    fn start(&mut self, b: [u32; 3], t: &Region) {
+        let (gathered, kept) = self.levels.split_at_mut(1);
+        let (gathered, kept) = (&mut gathered[0], &mut kept[0]);
+        let mut r = 1;
+        let bound = loop {
+            let sep = self.buckets.gather(b, r, gathered);
+            let bound = bounds(self.grid, gathered, t, &mut self.lo, &mut self.hi);
+            match sep {
+                Some(s) if (s as f32) * (s as f32) * (1.0 - 2.0 * MARGIN_REL) <= bound => r += 1,
+                _ => break bound,
+            }
+        };
+        select(gathered, &self.lo, bound, kept);
+    }
+
+    /// Computes the unnormalised values of `r`, whose candidates are in `level`, into `out`;
+    /// returns their maximum.
+    fn descend(
+        &mut self,
+        level: usize,
+        r: Region,
+        out: &mut [f32],
+        first_row: usize,
+    ) -> Result<f32, Oom> {
+        let leaf = self.grid.leaf;
+        let mut parts = [[(0u32, 0u32); 2]; 3];
+        let mut count = [1usize; 3];
+        for k in 0..3 {
+            let (lo, hi) = (r.lo[k], r.hi[k]);
+            let extent = hi - lo;
+            if extent > leaf[k] {
+                let left = extent.div_ceil(leaf[k]).div_ceil(2) * leaf[k];
+                parts[k] = [(lo, lo + left), (lo + left, hi)];
+                count[k] = 2;
+            } else {
+                parts[k][0] = (lo, hi);
+            }
+        }
+        if count == [1, 1, 1] {
+            return Ok(self.leaf(level, r, out, first_row));
+        }
+        if self.levels.len() <= level + 1 {
+            let capacity = self.levels[0].x.capacity();
+            self.levels.try_reserve(1).map_err(|_| Oom)?;
+            self.levels.push(Cands::with_capacity(capacity)?);
+        }
+        let mut m = 0.0f32;
+        for iz in 0..count[2] {
+            for iy in 0..count[1] {
+                for ix in 0..count[0] {
+                    let child = Region {
+                        lo: [parts[0][ix].0, parts[1][iy].0, parts[2][iz].0],
+                        hi: [parts[0][ix].1, parts[1][iy].1, parts[2][iz].1],
+                    };
+                    let (head, tail) = self.levels.split_at_mut(level + 1);
+                    let bound = bounds(self.grid, &head[level], &child, &mut self.lo, &mut self.hi);
+                    select(&head[level], &self.lo, bound, &mut tail[0]);
+                    m = max(m, self.descend(level + 1, child, out, first_row)?);
+                }
+            }
+        }
+        Ok(m)
+    }
+
+    /// Evaluates the candidates of `level` for every sample of the leaf `r`.
+    fn leaf(&mut self, level: usize, r: Region, out: &mut [f32], first_row: usize) -> f32 {
+        let g = self.grid;
+        let c = &self.levels[level];
+        let nc = c.len();
+        let (tx, ty, tz) = (&mut self.tx[..nc], &mut self.ty[..nc], &mut self.tz[..nc]);
+        let base: [[f32; LANES]; 3] =
+            core::array::from_fn(|k| core::array::from_fn(|l| (r.lo[k] + l as u32) as f32));
+        axis_table(&base[0], &c.x[..nc], g.n[0], tx);
+        axis_table(&base[1], &c.y[..nc], g.n[1], ty);
+        axis_table(&base[2], &c.z[..nc], g.n[2], tz);
+
+        let width = (r.hi[0] - r.lo[0]) as usize;
+        let (w, h) = (g.size[0] as usize, g.size[1] as usize);
+        let mut m = 0.0f32;
+        for z in r.lo[2]..r.hi[2] {
+            let jz = ((z - r.lo[2]) as usize).min(LANES - 1);
+            for y in r.lo[1]..r.hi[1] {
+                let jy = ((y - r.lo[1]) as usize).min(LANES - 1);
+                let (d1, d2) = if g.k == 1 {
+                    nearest::<false>(tx, ty, tz, jy, jz)
+                } else {
+                    nearest::<true>(tx, ty, tz, jy, jz)
+                };
+                let row = y as usize + z as usize * h - first_row;
+                let start = row * w + r.lo[0] as usize;
+                m = max(m, finish(&d1, &d2, g.mode, &mut out[start..start + width]));
+            }
+        }
+        m
+    }
+}
+
+/// `table[i][l]` = the axis term of `base[l]` and `p[i]`: a leaf's per-axis squared distances.
+#[inline(always)]
+fn axis_table(base: &[f32; LANES], p: &[f32], n: f32, table: &mut [[f32; LANES]]) {
+    for (t, &p) in table.iter_mut().zip(p) {
+        for l in 0..LANES {
+            t[l] = axis_term(base[l], p, n);
+        }
+    }
+}
+
+/// The smallest (and with `SECOND` the second smallest) squared distance for the 16 samples of
+/// one leaf row: `tx² + (ty² + tz²)` over the candidates.
+#[inline(always)]
+fn nearest<const SECOND: bool>(
+    tx: &[[f32; LANES]],
+    ty: &[[f32; LANES]],
+    tz: &[[f32; LANES]],
+    jy: usize,
+    jz: usize,
+) -> ([f32; LANES], [f32; LANES]) {
+    let mut d1 = [f32::INFINITY; LANES];
+    let mut d2 = [f32::INFINITY; LANES];
+    for ((t, y), z) in tx.iter().zip(ty).zip(tz) {
+        let r = y[jy] + z[jz];
+        for l in 0..LANES {
+            let s = t[l] + r;
+            if SECOND {
+                (d1[l], d2[l]) = insert((d1[l], d2[l]), s);
+            } else {
+                d1[l] = min(d1[l], s);
+            }
+        }
+    }
+    (d1, d2)
+}
+
+/// Writes the values of one leaf row; returns their maximum.
+#[inline(always)]
+fn finish(d1: &[f32; LANES], d2: &[f32; LANES], mode: VoronoiMode, out: &mut [f32]) -> f32 {
+    let mut m = 0.0f32;
+    for (l, o) in out.iter_mut().enumerate().take(LANES) {
+        *o = cell_value(d1[l], d2[l], mode);
+        m = max(m, *o);
+    }
+    m
+}
+
+/// The smallest and largest toroidal distance along one axis from `p` to the samples `a ..= b`.
+#[inline(always)]
+fn axis_bounds(a: f32, b: f32, p: f32, n: f32, half: f32) -> (f32, f32) {
+    let ta = axis_distance(a, p, n);
+    let tb = axis_distance(b, p, n);
+    let near = if (a <= p) & (p <= b) {
+        0.0
+    } else {
+        min(ta, tb)
+    };
+    let q = p + half;
+    let q = if q >= n { q - n } else { q };
+    let far = if (a <= q) & (q <= b) {
+        half
+    } else {
+        max(ta, tb)
+    };
+    (near, far)
+}
+
+/// Computes into `lo` and `hi` the smallest and largest squared distance from each point of
+/// `src` to the box `r`, and returns the pruning bound: the k-th smallest `hi`, widened (infinite
+/// with fewer than k points).
+fn bounds(g: &Grid, src: &Cands, r: &Region, lo: &mut [f32], hi: &mut [f32]) -> f32 {
+    let n = src.len();
+    let (xs, ys, zs) = (&src.x[..n], &src.y[..n], &src.z[..n]);
+    let (lo, hi) = (&mut lo[..n], &mut hi[..n]);
+    let a = r.lo.map(|v| v as f32);
+    let b = r.hi.map(|v| (v - 1) as f32);
+    for i in 0..n {
+        let (nx, fx) = axis_bounds(a[0], b[0], xs[i], g.n[0], g.half[0]);
+        let (ny, fy) = axis_bounds(a[1], b[1], ys[i], g.n[1], g.half[1]);
+        let (nz, fz) = axis_bounds(a[2], b[2], zs[i], g.n[2], g.half[2]);
+        lo[i] = nx * nx + (ny * ny + nz * nz);
+        hi[i] = fx * fx + (fy * fy + fz * fz);
+    }
+    let mut best = (f32::INFINITY, f32::INFINITY);
+    for &h in hi.iter() {
+        best = insert(best, h);
+    }
+    let u = if g.k == 1 { best.0 } else { best.1 };
+    u * (1.0 + MARGIN_REL) + 2.0 * g.margin
+}
+
+/// Keeps in `dst` the points of `src` whose smallest squared distance `lo` (from [`bounds`]) may
+/// be within `bound`.
+fn select(src: &Cands, lo: &[f32], bound: f32, dst: &mut Cands) {
+    dst.clear();
+    for (i, &l) in lo[..src.len()].iter().enumerate() {
+        if l * (1.0 - MARGIN_REL) <= bound {
+            dst.push(src.x[i], src.y[i], src.z[i]);
+        }
+    }
+}
+
+/// The normalised field (see [`super::voronoi_field`]); points must be valid and not empty.
+pub(super) fn field(
+    shape: Shape,
+    points: &[[f32; 3]],
+    mode: VoronoiMode,
+    par: Par<'_>,
+) -> Result<Field, ExecError> {
+    let mut field = Field::try_new(shape).map_err(|_| oom())?;
+    let grid = Grid::new(shape, mode);
+    let buckets = Buckets::new(shape, grid.leaf, points).map_err(|_| oom())?;
+    let failed = AtomicBool::new(false);
+    let max_bits = AtomicU32::new(0);
+    let w = shape.width() as usize;
+    par.blocks(field.data_mut(), w, block_rows(shape), |first_row, out| {
+        let region = grid.block_region(first_row, out.len() / w);
+        let result = Search::new(&grid, &buckets, points.len())
+            .and_then(|mut s| s.block(region, out, first_row));
+        match result {
+            // Values are ≥ +0, whose bit patterns order like the numbers.
+            Ok(m) => {
+                max_bits.fetch_max(max(m, 0.0).to_bits(), Ordering::Relaxed);
+            }
+            Err(Oom) => failed.store(true, Ordering::Relaxed),
+        }
+    })?;
+    if failed.load(Ordering::Relaxed) {
+        return Err(oom());
+    }
+    let max_value = f32::from_bits(max_bits.load(Ordering::Relaxed));
+    par.rows(field.data_mut(), w, |_, row| {
+        for v in row {
+            *v = normalise(*v, max_value);
+        }
+    })?;
+    Ok(field)
+}
