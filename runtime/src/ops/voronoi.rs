@@ -38,6 +38,7 @@ use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError, oom};
 
 mod accel;
 mod buckets;
+mod simd;
 #[cfg(test)]
 mod tests;
 
@@ -233,11 +234,17 @@ pub(crate) fn insert(d: (f32, f32), s: f32) -> (f32, f32) {
     (min(d.0, s), min(d.1, max(d.0, s)))
 }
 
-/// The unnormalised value from the two smallest squared distances. `d2` is infinite only with a
-/// single point, and then F2 = F1.
+/// The second smallest squared distance: `d2`, or `d1` when there is a single point (then `d2`
+/// is still infinite and F2 = F1).
+#[inline(always)]
+pub(crate) fn second(d1: f32, d2: f32) -> f32 {
+    if d2 == f32::INFINITY { d1 } else { d2 }
+}
+
+/// The unnormalised value from the two smallest squared distances.
 #[inline(always)]
 pub(crate) fn cell_value(d1: f32, d2: f32, mode: VoronoiMode) -> f32 {
-    let d2 = if d2 == f32::INFINITY { d1 } else { d2 };
+    let d2 = second(d1, d2);
     match mode {
         VoronoiMode::F1 => libm::sqrtf(d1),
         VoronoiMode::F2 => libm::sqrtf(d2),

@@ -44,7 +44,10 @@ use crate::ops::def::oom;
 use crate::par::Par;
 
 use super::buckets::{Buckets, bucket_count, bucket_extent, buffer};
-use super::{VoronoiMode, axis_distance, axis_term, cell_value, insert, max, min, normalise};
+#[cfg(doc)]
+use super::cell_value;
+use super::simd::sqrt_lanes;
+use super::{VoronoiMode, axis_distance, axis_term, insert, max, min, normalise, second};
 
 /// Samples of a leaf along x: the width of the vectorised loops.
 const LANES: usize = 16;
@@ -159,38 +162,52 @@ impl Grid {
     }
 }
 
-/// Candidate points, structure of arrays.
+/// Candidate points, structure of arrays: the first `len` entries of each buffer. Buffers only
+/// grow, so after the first few boxes of a block nothing is allocated.
 #[derive(Debug, Default)]
 pub(super) struct Cands {
-    pub x: Vec<f32>,
-    pub y: Vec<f32>,
-    pub z: Vec<f32>,
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+    len: usize,
 }
 
 impl Cands {
-    fn with_capacity(n: usize) -> Result<Self, Oom> {
-        let mut c = Cands::default();
-        for v in [&mut c.x, &mut c.y, &mut c.z] {
-            v.try_reserve_exact(n).map_err(|_| Oom)?;
+    /// Empties the list and makes room for `n` points.
+    pub fn reset(&mut self, n: usize) -> Result<(), Oom> {
+        self.len = 0;
+        for v in [&mut self.x, &mut self.y, &mut self.z] {
+            if v.len() < n {
+                v.try_reserve_exact(n - v.len()).map_err(|_| Oom)?;
+                v.resize(n, 0.0);
+            }
         }
-        Ok(c)
+        Ok(())
     }
 
-    fn len(&self) -> usize {
-        self.x.len()
+    pub fn len(&self) -> usize {
+        self.len
     }
 
-    pub fn clear(&mut self) {
-        self.x.clear();
-        self.y.clear();
-        self.z.clear();
+    pub fn xs(&self) -> &[f32] {
+        &self.x[..self.len]
     }
 
-    /// Within capacity (every list holds at most all the points), so this never allocates.
-    fn push(&mut self, x: f32, y: f32, z: f32) {
-        self.x.push(x);
-        self.y.push(y);
-        self.z.push(z);
+    pub fn ys(&self) -> &[f32] {
+        &self.y[..self.len]
+    }
+
+    pub fn zs(&self) -> &[f32] {
+        &self.z[..self.len]
+    }
+
+    /// Appends points, within the room [`Cands::reset`] made.
+    pub fn extend(&mut self, x: &[f32], y: &[f32], z: &[f32]) {
+        let (a, b) = (self.len, self.len + x.len());
+        self.x[a..b].copy_from_slice(x);
+        self.y[a..b].copy_from_slice(y);
+        self.z[a..b].copy_from_slice(z);
+        self.len = b;
     }
 }
 
@@ -212,17 +229,17 @@ impl<'g> Search<'g> {
     fn new(grid: &'g Grid, buckets: &'g Buckets, points: usize) -> Result<Self, Oom> {
         let mut levels = Vec::new();
         levels.try_reserve(16).map_err(|_| Oom)?;
-        levels.push(Cands::with_capacity(points)?);
-        levels.push(Cands::with_capacity(points)?);
+        levels.push(Cands::default());
+        levels.push(Cands::default());
         Ok(Search {
             grid,
             buckets,
             levels,
             lo: buffer(points, 0.0)?,
             hi: buffer(points, 0.0)?,
-            tx: buffer(points, [0.0; LANES])?,
-            ty: buffer(points, [0.0; LANES])?,
-            tz: buffer(points, [0.0; LANES])?,
+            tx: Vec::new(),
+            ty: Vec::new(),
+            tz: Vec::new(),
         })
     }
 
@@ -238,7 +255,7 @@ impl<'g> Search<'g> {
                 for bx in first[0]..=last[0] {
                     let b = [bx, by, bz];
                     let t = self.buckets.region(b).intersect(&region);
-                    self.start(b, &t);
+                    self.start(b, &t)?;
                     m = max(m, self.descend(1, t, out, first_row)?);
                 }
             }
@@ -248,19 +265,31 @@ impl<'g> Search<'g> {
 
     /// Fills level 1 with the candidates of `t`, a part of bucket `b`: gathers the buckets within
     /// a growing window around `b` until no point outside it can be among the k nearest of `t`.
-    fn start(&mut self, b: [u32; 3], t: &Region) {
+    fn start(&mut self, b: [u32; 3], t: &Region) -> Result<(), Oom> {
         let (gathered, kept) = self.levels.split_at_mut(1);
         let (gathered, kept) = (&mut gathered[0], &mut kept[0]);
+        let bk = self.buckets;
+        let separated = |r: u32, bound: f32| match bk.separation(b, r) {
+            Some(s) => (s as f32) * (s as f32) * (1.0 - 2.0 * MARGIN_REL) > bound,
+            None => true,
+        };
+        // The 3×3 window gives a first bound (if it holds k points), from which the window that
+        // surely holds every candidate follows; that window's bound is then only smaller.
         let mut r = 1;
         let bound = loop {
-            let sep = self.buckets.gather(b, r, gathered);
+            bk.gather(b, r, gathered)?;
             let bound = bounds(self.grid, gathered, t, &mut self.lo, &mut self.hi);
-            match sep {
-                Some(s) if (s as f32) * (s as f32) * (1.0 - 2.0 * MARGIN_REL) <= bound => r += 1,
-                _ => break bound,
+            if separated(r, bound) {
+                break bound;
+            }
+            r += 1;
+            if bound < f32::INFINITY {
+                while !separated(r, bound) {
+                    r += 1;
+                }
             }
         };
-        select(gathered, &self.lo, bound, kept);
+        select(gathered, &self.lo, bound, kept)
     }
 
     /// Computes the unnormalised values of `r`, whose candidates are in `level`, into `out`;
@@ -287,12 +316,18 @@ impl<'g> Search<'g> {
             }
         }
         if count == [1, 1, 1] {
+            let n = self.levels[level].len();
+            for t in [&mut self.tx, &mut self.ty, &mut self.tz] {
+                if t.len() < n {
+                    t.try_reserve(n - t.len()).map_err(|_| Oom)?;
+                    t.resize(n, [0.0; LANES]);
+                }
+            }
             return Ok(self.leaf(level, r, out, first_row));
         }
         if self.levels.len() <= level + 1 {
-            let capacity = self.levels[0].x.capacity();
             self.levels.try_reserve(1).map_err(|_| Oom)?;
-            self.levels.push(Cands::with_capacity(capacity)?);
+            self.levels.push(Cands::default());
         }
         let mut m = 0.0f32;
         for iz in 0..count[2] {
@@ -304,7 +339,7 @@ impl<'g> Search<'g> {
                     };
                     let (head, tail) = self.levels.split_at_mut(level + 1);
                     let bound = bounds(self.grid, &head[level], &child, &mut self.lo, &mut self.hi);
-                    select(&head[level], &self.lo, bound, &mut tail[0]);
+                    select(&head[level], &self.lo, bound, &mut tail[0])?;
                     m = max(m, self.descend(level + 1, child, out, first_row)?);
                 }
             }
@@ -312,36 +347,65 @@ impl<'g> Search<'g> {
         Ok(m)
     }
 
-    /// Evaluates the candidates of `level` for every sample of the leaf `r`.
+    /// Evaluates the candidates of `level` for every sample of the leaf `r` (the axis tables
+    /// hold at least as many entries as candidates).
     fn leaf(&mut self, level: usize, r: Region, out: &mut [f32], first_row: usize) -> f32 {
+        const F1: u8 = VoronoiMode::F1 as u8;
+        const F2: u8 = VoronoiMode::F2 as u8;
+        const F21: u8 = VoronoiMode::F2MinusF1 as u8;
+        let a = (level, r, out, first_row);
+        match (self.grid.dims, self.grid.mode) {
+            (1, VoronoiMode::F1) => self.leaf_in::<1, F1>(a.0, a.1, a.2, a.3),
+            (1, VoronoiMode::F2) => self.leaf_in::<1, F2>(a.0, a.1, a.2, a.3),
+            (1, VoronoiMode::F2MinusF1) => self.leaf_in::<1, F21>(a.0, a.1, a.2, a.3),
+            (2, VoronoiMode::F1) => self.leaf_in::<2, F1>(a.0, a.1, a.2, a.3),
+            (2, VoronoiMode::F2) => self.leaf_in::<2, F2>(a.0, a.1, a.2, a.3),
+            (2, VoronoiMode::F2MinusF1) => self.leaf_in::<2, F21>(a.0, a.1, a.2, a.3),
+            (_, VoronoiMode::F1) => self.leaf_in::<3, F1>(a.0, a.1, a.2, a.3),
+            (_, VoronoiMode::F2) => self.leaf_in::<3, F2>(a.0, a.1, a.2, a.3),
+            (_, VoronoiMode::F2MinusF1) => self.leaf_in::<3, F21>(a.0, a.1, a.2, a.3),
+        }
+    }
+
+    /// [`Search::leaf`] for `D` used axes and the mode numbered `M`.
+    #[inline(always)]
+    fn leaf_in<const D: usize, const M: u8>(
+        &mut self,
+        level: usize,
+        r: Region,
+        out: &mut [f32],
+        first_row: usize,
+    ) -> f32 {
+        const F1: u8 = VoronoiMode::F1 as u8;
         let g = self.grid;
         let c = &self.levels[level];
         let nc = c.len();
         let (tx, ty, tz) = (&mut self.tx[..nc], &mut self.ty[..nc], &mut self.tz[..nc]);
         let base: [[f32; LANES]; 3] =
             core::array::from_fn(|k| core::array::from_fn(|l| (r.lo[k] + l as u32) as f32));
-        axis_table(&base[0], &c.x[..nc], g.n[0], tx);
-        axis_table(&base[1], &c.y[..nc], g.n[1], ty);
-        axis_table(&base[2], &c.z[..nc], g.n[2], tz);
+        axis_table(&base[0], c.xs(), g.n[0], tx);
+        if D >= 2 {
+            axis_table(&base[1], c.ys(), g.n[1], ty);
+        }
+        if D >= 3 {
+            axis_table(&base[2], c.zs(), g.n[2], tz);
+        }
 
         let width = (r.hi[0] - r.lo[0]) as usize;
         let (w, h) = (g.size[0] as usize, g.size[1] as usize);
-        let mut m = 0.0f32;
+        let mut lane_max = [0.0f32; LANES];
         for z in r.lo[2]..r.hi[2] {
             let jz = ((z - r.lo[2]) as usize).min(LANES - 1);
             for y in r.lo[1]..r.hi[1] {
                 let jy = ((y - r.lo[1]) as usize).min(LANES - 1);
-                let (d1, d2) = if g.k == 1 {
-                    nearest::<false>(tx, ty, tz, jy, jz)
-                } else {
-                    nearest::<true>(tx, ty, tz, jy, jz)
-                };
+                let (d1, d2) = nearest::<D>(M != F1, tx, ty, tz, jy, jz);
                 let row = y as usize + z as usize * h - first_row;
                 let start = row * w + r.lo[0] as usize;
-                m = max(m, finish(&d1, &d2, g.mode, &mut out[start..start + width]));
+                let dst = &mut out[start..start + width];
+                finish::<M>(&d1, &d2, dst, &mut lane_max);
             }
         }
-        m
+        lane_max.iter().fold(0.0, |m, &x| max(m, x))
     }
 }
 
@@ -355,10 +419,12 @@ fn axis_table(base: &[f32; LANES], p: &[f32], n: f32, table: &mut [[f32; LANES]]
     }
 }
 
-/// The smallest (and with `SECOND` the second smallest) squared distance for the 16 samples of
-/// one leaf row: `tx² + (ty² + tz²)` over the candidates.
+/// The smallest (and with `second` the second smallest) squared distance for the 16 samples of
+/// one leaf row: `tx² + (ty² + tz²)` over the candidates. The terms of unused axes are `+0`, and
+/// adding `+0` to a non-negative float changes no bit, so they are left out.
 #[inline(always)]
-fn nearest<const SECOND: bool>(
+fn nearest<const D: usize>(
+    second: bool,
     tx: &[[f32; LANES]],
     ty: &[[f32; LANES]],
     tz: &[[f32; LANES]],
@@ -368,10 +434,14 @@ fn nearest<const SECOND: bool>(
     let mut d1 = [f32::INFINITY; LANES];
     let mut d2 = [f32::INFINITY; LANES];
     for ((t, y), z) in tx.iter().zip(ty).zip(tz) {
-        let r = y[jy] + z[jz];
+        let r = match D {
+            1 => 0.0,
+            2 => y[jy],
+            _ => y[jy] + z[jz],
+        };
         for l in 0..LANES {
-            let s = t[l] + r;
-            if SECOND {
+            let s = if D == 1 { t[l] } else { t[l] + r };
+            if second {
                 (d1[l], d2[l]) = insert((d1[l], d2[l]), s);
             } else {
                 d1[l] = min(d1[l], s);
@@ -381,15 +451,43 @@ fn nearest<const SECOND: bool>(
     (d1, d2)
 }
 
-/// Writes the values of one leaf row; returns their maximum.
+/// Writes the values of one leaf row (as [`cell_value`] computes them), and takes them into the
+/// per-lane maxima.
 #[inline(always)]
-fn finish(d1: &[f32; LANES], d2: &[f32; LANES], mode: VoronoiMode, out: &mut [f32]) -> f32 {
-    let mut m = 0.0f32;
-    for (l, o) in out.iter_mut().enumerate().take(LANES) {
-        *o = cell_value(d1[l], d2[l], mode);
-        m = max(m, *o);
+fn finish<const M: u8>(
+    d1: &[f32; LANES],
+    d2: &[f32; LANES],
+    out: &mut [f32],
+    lane_max: &mut [f32; LANES],
+) {
+    let mut v = *d1;
+    match VoronoiMode::from_index(u32::from(M)) {
+        VoronoiMode::F1 => sqrt_lanes(&mut v),
+        VoronoiMode::F2 => {
+            v = core::array::from_fn(|l| second(d1[l], d2[l]));
+            sqrt_lanes(&mut v);
+        }
+        VoronoiMode::F2MinusF1 => {
+            let mut f2: [f32; LANES] = core::array::from_fn(|l| second(d1[l], d2[l]));
+            sqrt_lanes(&mut f2);
+            sqrt_lanes(&mut v);
+            v = core::array::from_fn(|l| f2[l] - v[l]);
+        }
     }
-    m
+    if let Ok(full) = <&mut [f32; LANES]>::try_from(&mut *out) {
+        // A whole leaf row: fixed-size moves, where a slice copy would call `memmove`.
+        *full = v;
+    } else {
+        for (o, &x) in out.iter_mut().zip(&v) {
+            *o = x;
+        }
+        // Lanes past the leaf's edge are not samples.
+        v = core::array::from_fn(|l| if l < out.len() { v[l] } else { 0.0 });
+    }
+    // Per lane, so the maximum is vector code rather than a chain of scalar steps.
+    for l in 0..LANES {
+        lane_max[l] = max(lane_max[l], v[l]);
+    }
 }
 
 /// The smallest and largest toroidal distance along one axis from `p` to the samples `a ..= b`.
@@ -416,17 +514,40 @@ fn axis_bounds(a: f32, b: f32, p: f32, n: f32, half: f32) -> (f32, f32) {
 /// `src` to the box `r`, and returns the pruning bound: the k-th smallest `hi`, widened (infinite
 /// with fewer than k points).
 fn bounds(g: &Grid, src: &Cands, r: &Region, lo: &mut [f32], hi: &mut [f32]) -> f32 {
+    match g.dims {
+        1 => bounds_in::<1>(g, src, r, lo, hi),
+        2 => bounds_in::<2>(g, src, r, lo, hi),
+        _ => bounds_in::<3>(g, src, r, lo, hi),
+    }
+}
+
+/// [`bounds`] for `D` used axes (the others contribute 0).
+#[inline(always)]
+fn bounds_in<const D: usize>(
+    g: &Grid,
+    src: &Cands,
+    r: &Region,
+    lo: &mut [f32],
+    hi: &mut [f32],
+) -> f32 {
     let n = src.len();
-    let (xs, ys, zs) = (&src.x[..n], &src.y[..n], &src.z[..n]);
+    let (xs, ys, zs) = (src.xs(), src.ys(), src.zs());
     let (lo, hi) = (&mut lo[..n], &mut hi[..n]);
     let a = r.lo.map(|v| v as f32);
     let b = r.hi.map(|v| (v - 1) as f32);
     for i in 0..n {
         let (nx, fx) = axis_bounds(a[0], b[0], xs[i], g.n[0], g.half[0]);
-        let (ny, fy) = axis_bounds(a[1], b[1], ys[i], g.n[1], g.half[1]);
-        let (nz, fz) = axis_bounds(a[2], b[2], zs[i], g.n[2], g.half[2]);
-        lo[i] = nx * nx + (ny * ny + nz * nz);
-        hi[i] = fx * fx + (fy * fy + fz * fz);
+        let (mut l, mut h) = (nx * nx, fx * fx);
+        if D >= 2 {
+            let (ny, fy) = axis_bounds(a[1], b[1], ys[i], g.n[1], g.half[1]);
+            (l, h) = (l + ny * ny, h + fy * fy);
+        }
+        if D >= 3 {
+            let (nz, fz) = axis_bounds(a[2], b[2], zs[i], g.n[2], g.half[2]);
+            (l, h) = (l + nz * nz, h + fz * fz);
+        }
+        lo[i] = l;
+        hi[i] = h;
     }
     let mut best = (f32::INFINITY, f32::INFINITY);
     for &h in hi.iter() {
@@ -438,13 +559,22 @@ fn bounds(g: &Grid, src: &Cands, r: &Region, lo: &mut [f32], hi: &mut [f32]) -> 
 
 /// Keeps in `dst` the points of `src` whose smallest squared distance `lo` (from [`bounds`]) may
 /// be within `bound`.
-fn select(src: &Cands, lo: &[f32], bound: f32, dst: &mut Cands) {
-    dst.clear();
-    for (i, &l) in lo[..src.len()].iter().enumerate() {
-        if l * (1.0 - MARGIN_REL) <= bound {
-            dst.push(src.x[i], src.y[i], src.z[i]);
-        }
+fn select(src: &Cands, lo: &[f32], bound: f32, dst: &mut Cands) -> Result<(), Oom> {
+    let n = src.len();
+    dst.reset(n)?;
+    let (xs, ys, zs) = (src.xs(), src.ys(), src.zs());
+    let (dx, dy, dz) = (&mut dst.x[..n], &mut dst.y[..n], &mut dst.z[..n]);
+    // Branch-free compaction: every point is written, and the next one overwrites it unless
+    // it is kept.
+    let mut kept = 0;
+    for i in 0..n {
+        dx[kept] = xs[i];
+        dy[kept] = ys[i];
+        dz[kept] = zs[i];
+        kept += usize::from(lo[i] * (1.0 - MARGIN_REL) <= bound);
     }
+    dst.len = kept;
+    Ok(())
 }
 
 /// The normalised field (see [`super::voronoi_field`]); points must be valid and not empty.

@@ -18,9 +18,11 @@ pub(super) struct Buckets {
     /// Samples per bucket along each axis (the last bucket of an axis may be shorter).
     pub extent: [u32; 3],
     size: [u32; 3],
-    /// The points of bucket `i` are `start[i] .. start[i + 1]` of `points`.
+    /// The points of bucket `i` are `start[i] .. start[i + 1]` of `x`, `y` and `z`.
     start: Vec<u32>,
-    points: Cands,
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
 }
 
 /// Bucket extents for `count` points on `shape` with leaves of `leaf` samples: the leaf doubled
@@ -73,23 +75,25 @@ impl Buckets {
         }
         let mut cursor = buffer(total, 0u32)?;
         cursor.copy_from_slice(&start[..total]);
-        let mut sorted = Cands {
-            x: buffer(points.len(), 0.0)?,
-            y: buffer(points.len(), 0.0)?,
-            z: buffer(points.len(), 0.0)?,
-        };
+        let (mut x, mut y, mut z) = (
+            buffer(points.len(), 0.0)?,
+            buffer(points.len(), 0.0)?,
+            buffer(points.len(), 0.0)?,
+        );
         for p in points {
             let b = bucket_of(p);
             let i = cursor[b] as usize;
             cursor[b] += 1;
-            (sorted.x[i], sorted.y[i], sorted.z[i]) = (p[0], p[1], p[2]);
+            (x[i], y[i], z[i]) = (p[0], p[1], p[2]);
         }
         Ok(Buckets {
             count,
             extent,
             size: shape.size,
             start,
-            points: sorted,
+            x,
+            y,
+            z,
         })
     }
 
@@ -106,41 +110,61 @@ impl Buckets {
         self.extent[k].min(self.size[k] - j * self.extent[k])
     }
 
+    /// A lower bound, in samples, of the toroidal distance from bucket `b` to any point outside
+    /// the window of buckets within `r` of it along each axis, or `None` when that window holds
+    /// every bucket.
+    pub fn separation(&self, b: [u32; 3], r: u32) -> Option<u32> {
+        let mut sep = None;
+        for k in 0..3 {
+            let g = self.count[k];
+            if 2 * r + 1 < g {
+                // A point beyond the window is past `r` whole buckets on either side.
+                let right: u32 = (1..=r).map(|i| self.width(k, (b[k] + i) % g)).sum();
+                let left: u32 = (1..=r).map(|i| self.width(k, (b[k] + g - i) % g)).sum();
+                sep = Some(sep.unwrap_or(u32::MAX).min(left).min(right));
+            }
+        }
+        sep
+    }
+
     /// Puts into `dst` the points of every bucket within `r` buckets of `b` along each axis
-    /// (wrapping; each bucket once). Returns a lower bound, in samples, of the toroidal distance
-    /// from bucket `b` to any point outside that window along some axis, or `None` when the
-    /// window holds every bucket.
-    pub fn gather(&self, b: [u32; 3], r: u32, dst: &mut Cands) -> Option<u32> {
-        dst.clear();
+    /// (wrapping; each bucket once).
+    pub fn gather(&self, b: [u32; 3], r: u32, dst: &mut Cands) -> Result<(), Oom> {
+        dst.reset(self.x.len())?;
         let mut first = [0u32; 3];
         let mut len = self.count;
-        let mut sep = u32::MAX;
         for k in 0..3 {
             let g = self.count[k];
             if 2 * r + 1 < g {
                 first[k] = b[k] + g - r;
                 len[k] = 2 * r + 1;
-                // A point beyond the window is past `r` whole buckets on either side.
-                let right: u32 = (1..=r).map(|i| self.width(k, (b[k] + i) % g)).sum();
-                let left: u32 = (1..=r).map(|i| self.width(k, (b[k] + g - i) % g)).sum();
-                sep = sep.min(left).min(right);
             }
         }
         let [gx, gy, gz] = self.count;
+        let mut copy = |a: u32, b: u32| {
+            // Buckets of a row are contiguous, so a run of them is one range of points.
+            let range = self.start[a as usize] as usize..self.start[b as usize] as usize;
+            let (x, y, z) = (
+                &self.x[range.clone()],
+                &self.y[range.clone()],
+                &self.z[range],
+            );
+            dst.extend(x, y, z);
+        };
         for oz in 0..len[2] {
             let bz = (first[2] + oz) % gz;
             for oy in 0..len[1] {
-                let by = (first[1] + oy) % gy;
-                for ox in 0..len[0] {
-                    let bx = (first[0] + ox) % gx;
-                    let i = ((bz * gy + by) * gx + bx) as usize;
-                    let range = self.start[i] as usize..self.start[i + 1] as usize;
-                    dst.x.extend_from_slice(&self.points.x[range.clone()]);
-                    dst.y.extend_from_slice(&self.points.y[range.clone()]);
-                    dst.z.extend_from_slice(&self.points.z[range]);
+                let row = (bz * gy + (first[1] + oy) % gy) * gx;
+                let x0 = first[0] % gx;
+                let x1 = x0 + len[0];
+                if x1 <= gx {
+                    copy(row + x0, row + x1);
+                } else {
+                    copy(row + x0, row + gx);
+                    copy(row, row + x1 - gx);
                 }
             }
         }
-        (sep != u32::MAX).then_some(sep)
+        Ok(())
     }
 }

@@ -351,3 +351,24 @@ fn write_pngs_when_asked() {
             .unwrap();
     }
 }
+
+/// The vector square root of the leaves gives `libm::sqrtf`'s bits, across every exponent
+/// (subnormals, exact squares and infinity included).
+#[test]
+fn vector_square_root_matches_libm() {
+    let mut bits: Vec<u32> = (0..0x7F80_0000u32).step_by(4099).collect();
+    bits.extend([0, 1, 0x7F7F_FFFF, 0x7F80_0000]);
+    bits.extend((0..4096u32).map(|i| crate::rng::mix32(i) % 0x7F80_0000));
+    bits.extend((0..4096u32).map(|i| ((i * i) as f32).to_bits()));
+    for chunk in bits.chunks(16) {
+        let mut v = [0.0f32; 16];
+        for (x, &b) in v.iter_mut().zip(chunk) {
+            *x = f32::from_bits(b);
+        }
+        let expected = v.map(libm::sqrtf);
+        simd::sqrt_lanes(&mut v);
+        for l in 0..16 {
+            assert_eq!(v[l].to_bits(), expected[l].to_bits(), "√{:e}", expected[l]);
+        }
+    }
+}
