@@ -21,7 +21,7 @@
 //! # Acceleration (V3)
 //! The thesis builds a binary tree of point pairs with per-node radii and searches it per sample.
 //! A per-sample tree walk is branchy and does not vectorise; here the pruning is done per *box of
-//! samples* instead (`accel.rs`): boxes are halved down to 16×16 (2D), 16×8×8 (3D) or 16 (1D)
+//! samples* instead (`accel.rs`): boxes are halved down to 16×16 (2D), 8×8×8 (3D) or 16 (1D)
 //! leaves, and each child keeps only the parent's candidates that can still be among the two
 //! nearest anywhere in it (a conservative bound, with margins for rounding). A leaf then evaluates
 //! its few candidates for all its samples with loops that vectorise across x, reusing per-axis
