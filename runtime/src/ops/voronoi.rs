@@ -21,11 +21,18 @@
 //! # Acceleration (V3)
 //! The thesis builds a binary tree of point pairs with per-node radii and searches it per sample.
 //! A per-sample tree walk is branchy and does not vectorise; here the pruning is done per *box of
-//! samples* instead (`accel.rs`): boxes are halved down to 16×16 (2D), 8×8×8 (3D) or 16 (1D)
-//! leaves, and each child keeps only the parent's candidates that can still be among the two
-//! nearest anywhere in it (a conservative bound, with margins for rounding). A leaf then evaluates
-//! its few candidates for all its samples with loops that vectorise across x, reusing per-axis
-//! terms across rows. At 1024² this is 20–100× faster than the brute force.
+//! samples* instead (`accel.rs`): the points sit in a grid of buckets (`buckets.rs`), each
+//! bucket's box gets its candidates from the buckets around it, and boxes are halved down to
+//! 16×16 (2D), 8×8×8 (3D) or 16 (1D) leaves, each keeping only its parent's candidates that can
+//! still be among the two nearest anywhere in it (a conservative bound, with margins for
+//! rounding). A leaf then evaluates its few candidates for all its samples with loops that
+//! vectorise across x, reusing per-axis terms across rows (`leaf.rs`). On one core of the
+//! development machine (baseline x86-64, SSE2) a 1024² field with 256 cells takes about 1.2 ms
+//! (F1) to 1.7 ms (F2 − F1), against 0.9–1.4 s for the brute force.
+//!
+//! AVX2 was tried (the whole crate built with it, as a `#[target_feature]` copy would be): at
+//! 1024² F2 − F1 gained 6–10% but F1 lost about 25%, so the runtime keeps the baseline code and
+//! needs no feature detection.
 
 use alloc::vec::Vec;
 
@@ -38,6 +45,7 @@ use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError, oom};
 
 mod accel;
 mod buckets;
+mod leaf;
 mod simd;
 #[cfg(test)]
 mod tests;
