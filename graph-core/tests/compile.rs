@@ -326,7 +326,11 @@ mod random_graphs {
             let info = registry().get(name).unwrap();
             let mut node = Node::new(name);
             // Set one parameter to a random in-range value.
-            if let Some(p) = info.params.iter().find(|p| matches!(p.default, ParamValue::Num(_))) {
+            if let Some(p) = info
+                .params
+                .iter()
+                .find(|p| matches!(p.default, ParamValue::Num(_)))
+            {
                 let t = f32::from(param) / 255.0;
                 let mut v = p.min + (p.max - p.min) * t;
                 if p.step == Some(1.0) {
@@ -336,12 +340,17 @@ mod random_graphs {
             }
             let id = g.add(node);
             for (k, pin) in info.inputs.iter().enumerate() {
-                let pick = if k == 0 { a } else { b.wrapping_add(k as u8 * 37) };
+                let pick = if k == 0 {
+                    a
+                } else {
+                    b.wrapping_add(k as u8 * 37)
+                };
                 if pin.optional && pick % 3 == 0 {
                     continue;
                 }
                 let from = if nodes.is_empty() || pick % 5 == 0 {
-                    let gen_name = ["perlin", "voronoi", "white_noise", "midpoint", "constant"][usize::from(pick) % 5];
+                    let gen_name = ["perlin", "voronoi", "white_noise", "midpoint", "constant"]
+                        [usize::from(pick) % 5];
                     g.add(Node::new(gen_name))
                 } else {
                     nodes[usize::from(pick) % nodes.len()]
@@ -351,10 +360,16 @@ mod random_graphs {
             nodes.push(id);
         }
         if let Some(last) = nodes.last() {
-            g.outputs.push(Output { name: "out".into(), node: *last });
+            g.outputs.push(Output {
+                name: "out".into(),
+                node: *last,
+            });
         }
         if nodes.len() > 2 {
-            g.outputs.push(Output { name: "mid".into(), node: nodes[nodes.len() / 2] });
+            g.outputs.push(Output {
+                name: "mid".into(),
+                node: nodes[nodes.len() / 2],
+            });
         }
         g
     }

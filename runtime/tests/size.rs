@@ -30,7 +30,10 @@ fn texture_operators_average_at_most_six_bytes_at_their_defaults() {
     }
     let average = total as f64 / count as f64;
     println!("average over {count} texture operators: {average:.2} bytes");
-    assert!(average <= 6.0, "texture operators average {average:.2} bytes at their defaults");
+    assert!(
+        average <= 6.0,
+        "texture operators average {average:.2} bytes at their defaults"
+    );
 }
 
 #[test]
@@ -43,5 +46,8 @@ fn a_tree_costs_no_references() {
     e.op_defaults(common::op("invert"), 0).unwrap();
     e.output();
     let body = e.len();
-    assert_eq!(body, size_bytes + op_bytes(common::op("perlin")) + op_bytes(common::op("invert")) + 1);
+    assert_eq!(
+        body,
+        size_bytes + op_bytes(common::op("perlin")) + op_bytes(common::op("invert")) + 1
+    );
 }

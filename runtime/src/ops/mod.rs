@@ -32,7 +32,7 @@ pub use sky::{
     CLOUD_PERIOD, CloudLayer, GLOW_PEAK, GROUND_NADIR, SkyElement, SkyGradient, Sun, angle_between,
     blend, cube, paint, pow01,
 };
-pub use voronoi::{voronoi_brute_force, voronoi_field};
+pub use voronoi::{VoronoiMode, voronoi_brute_force, voronoi_field, voronoi_points};
 
 use crate::codec::Codec;
 use crate::field::Kind;
