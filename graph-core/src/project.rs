@@ -122,7 +122,7 @@ pub fn to_string(graph: &Graph) -> String {
             let mut o = Map::new();
             o.insert("id".into(), json!(id.0));
             o.insert("op".into(), json!(n.op));
-            o.insert("pos".into(), json!(n.pos));
+            o.insert("pos".into(), json!(n.pos.map(crate::value::num)));
             if let Some(name) = &n.name {
                 o.insert("name".into(), json!(name));
             }

@@ -168,7 +168,7 @@ impl ParamValue {
     /// `[{"at": 0.5, "color": "#…"}]`, kernels as `{"dims", "taps", "weights"}`.
     pub fn to_json(&self) -> Json {
         match self {
-            ParamValue::Num(v) => json!(v),
+            ParamValue::Num(v) => num(*v),
             ParamValue::Rgba(c) => json!(hex(c)),
             ParamValue::Stops(s) => Json::Array(
                 s.iter()
@@ -227,6 +227,16 @@ impl ParamValue {
 pub fn quantised(def: &ParamDef, value: &ParamValue) -> Option<ParamValue> {
     let lanes = value.with_runtime(|v| encode::quantise(def, v))??;
     Some(ParamValue::from_lanes(def, &mut Params::new(&lanes)))
+}
+
+/// A number for a file: integral values as integers (seeds, counts, positions), others as the
+/// shortest decimal that reads back as the same `f32`.
+pub fn num(v: f32) -> Json {
+    if v.fract() == 0.0 && v.abs() < 16_777_216.0 {
+        json!(v as i64)
+    } else {
+        json!(v)
+    }
 }
 
 fn hex(c: &[f32; 4]) -> String {

@@ -305,8 +305,9 @@ pub fn decode_param(
             }
         }
         Codec::Gradient => {
-            let n = r.u8()?;
-            if n == 0 || usize::from(n) > codec::MAX_GRADIENT_STOPS {
+            let header = r.u8()?;
+            let (n, opaque) = (header & 0x1F, header & codec::GRADIENT_OPAQUE != 0);
+            if n == 0 || usize::from(n) > codec::MAX_GRADIENT_STOPS || header & 0x60 != 0 {
                 return Err(CodecError::BadGradient);
             }
             lanes.push(f32::from(n));
@@ -318,9 +319,10 @@ pub fn decode_param(
                 }
                 last = pos;
                 lanes.push(codec::unorm8(pos));
-                for _ in 0..4 {
+                for _ in 0..3 {
                     lanes.push(codec::unorm8(r.u8()?));
                 }
+                lanes.push(if opaque { 1.0 } else { codec::unorm8(r.u8()?) });
             }
         }
         Codec::Kernel => {

@@ -15,7 +15,7 @@
 //! | `Small`      | 1 or 2         | IEEE half float, big-endian; first bytes F8–FF are shortcuts |
 //! | `Enum(n)`    | 1              | index `< n`                                                  |
 //! | `Rgba8`      | 4              | four lanes `b/255`                                           |
-//! | `Gradient`   | 1 + 5·n        | `n` (1..=16), then per stop position, r, g, b, a (all `/255`) |
+//! | `Gradient`   | 1 + 4·n or 5·n | header `n` (1..=16) with bit 7 = opaque, then per stop position, r, g, b and — unless opaque — a (all `/255`) |
 //! | `Kernel`     | 1 + taps^dims small floats | header `dims << 4 \| taps` (taps odd, 1..=7)     |
 //!
 //! Small-float shortcuts (one byte): F8 = 0, F9 = 1, FA = −1, FB = ½, FC = −½, FD = 2, FE = ¼, FF = 4.
@@ -39,6 +39,9 @@ pub enum Codec {
     Gradient,
     Kernel,
 }
+
+/// Bit 7 of a gradient's header: every stop is opaque and its alpha byte is left out.
+pub const GRADIENT_OPAQUE: u8 = 0x80;
 
 /// Most stops a gradient may have.
 pub const MAX_GRADIENT_STOPS: usize = 16;

@@ -224,9 +224,11 @@ pub fn write_param(
             }
             let mut bytes: Vec<[u8; 5]> = stops.iter().map(|s| s.map(unorm8_byte)).collect();
             bytes.sort_by_key(|s| s[0]);
-            out.push(bytes.len() as u8);
+            // Opaque gradients (the common case) leave out every stop's alpha byte.
+            let opaque = bytes.iter().all(|s| s[4] == 255);
+            out.push(bytes.len() as u8 | if opaque { codec::GRADIENT_OPAQUE } else { 0 });
             for s in bytes {
-                out.extend_from_slice(&s);
+                out.extend_from_slice(if opaque { &s[..4] } else { &s });
             }
         }
         (

@@ -1,0 +1,94 @@
+//! Renders every output of every sample project to 8-bit PNGs, for looking at.
+//!
+//! `cargo run --release -p grotto-graph --example render_samples -- [OUT_DIR]`
+
+#![allow(clippy::print_stdout)] // reason: a command-line example reports on stdout
+
+use std::path::{Path, PathBuf};
+
+use grotto_graph::{Evaluator, project};
+use grotto_runtime::{Kind, Value};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let out = PathBuf::from(
+        std::env::args()
+            .nth(1)
+            .unwrap_or_else(|| "target/samples".into()),
+    );
+    std::fs::create_dir_all(&out)?;
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../samples");
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    paths.sort();
+    let mut evaluator = Evaluator::new(
+        1 << 30,
+        std::thread::available_parallelism().map_or(1, |n| n.get()),
+    );
+    for path in paths {
+        let g = project::load(&path)?.graph;
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_default();
+        for o in &g.outputs {
+            let v = evaluator.evaluate(&g, o.node, None, None, &mut |_, _| {})?;
+            let file = out.join(format!("{stem}_{}.png", o.name));
+            write_png(&file, &v.value)?;
+            println!("{}", file.display());
+        }
+    }
+    Ok(())
+}
+
+/// 2D as is; 1D as a strip 32 rows high; 3D as up to 8 slices side by side; cubes as 6 faces.
+fn write_png(path: &Path, value: &Value) -> Result<(), Box<dyn std::error::Error>> {
+    let f = value.field().ok_or("meshes have no picture")?;
+    let s = f.shape();
+    let ch = s.channels as usize;
+    let (tiles, rows) = match (value.kind(), s.dims) {
+        (Kind::Cube, _) => (6, s.height()),
+        (_, 1) => (1, 32),
+        (_, 3) => (s.depth().min(8), s.height()),
+        _ => (1, s.height()),
+    };
+    let w = s.width();
+    let mut px = Vec::new();
+    for y in 0..rows {
+        for t in 0..tiles {
+            for x in 0..w {
+                let (sy, sz) = if s.dims == 1 {
+                    (0, 0)
+                } else {
+                    (
+                        y,
+                        if s.dims == 3 {
+                            t * s.depth() / tiles
+                        } else {
+                            0
+                        },
+                    )
+                };
+                let i = f.index_wrapped(x.into(), sy.into(), sz.into());
+                let v = &f.data()[i..i + ch];
+                let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+                px.extend_from_slice(&match ch {
+                    1 => [q(v[0]), q(v[0]), q(v[0]), 255],
+                    2 => [q(v[0]), q(v[1]), 0, 255],
+                    3 => [q(v[0]), q(v[1]), q(v[2]), 255],
+                    _ => [q(v[0]), q(v[1]), q(v[2]), q(v[3])],
+                });
+            }
+        }
+    }
+    let mut enc = png::Encoder::new(
+        std::io::BufWriter::new(std::fs::File::create(path)?),
+        w * tiles,
+        rows,
+    );
+    enc.set_color(png::ColorType::Rgba);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.write_header()?.write_image_data(&px)?;
+    Ok(())
+}
