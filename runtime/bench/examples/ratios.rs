@@ -30,7 +30,7 @@ use std::time::Instant;
 use grotto_runtime::{Field, Shape};
 use grotto_runtime_bench::{
     Call, Memcpy, blur_radius, case_inputs, field_of, input_field, load, per_sample_cases,
-    run_program, samples, square, texture_program,
+    run_program, samples, sky_program, square, texture_program,
 };
 
 #[path = "../common/peers.rs"]
@@ -217,7 +217,18 @@ impl Cases {
     }
 }
 
+/// The 1-minute load average (Linux), to tell whether other work shared the machine.
+fn load_average() -> Option<f64> {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
+}
+
 fn main() {
+    let load_before = load_average();
     let rounds: usize = std::env::args()
         .nth(1)
         .map(|a| a.parse().expect("ROUNDS is a number"))
@@ -362,6 +373,11 @@ fn main() {
     let tree = texture_program(N);
     let tree1 = c.add(program("texture tree", &tree, 1, samples(grey)));
     let tree2 = c.add(program("texture tree t2", &tree, 2, samples(grey)));
+    // The sky of §3.9 on a 256² cube map.
+    let sky = sky_program(256);
+    let texels = 6 * 256 * 256;
+    let sky1 = c.add(program("sky→sun→clouds 6×256²", &sky, 1, texels));
+    let sky2 = c.add(program("sky→sun→clouds 6×256² t2", &sky, 2, texels));
 
     for (what, one, two) in [
         ("perlin fBm", perlin1, perlin2),
@@ -369,6 +385,7 @@ fn main() {
         ("blur r16px rgba", blur16_rgba, blur16_rgba2),
         ("add rgba", add1, add2),
         ("texture tree", tree1, tree2),
+        ("sky→sun→clouds 6×256²", sky1, sky2),
     ] {
         ratio(format!("{what}: 2 threads vs 1"), one, two, 1.8, false);
     }
@@ -383,13 +400,26 @@ fn main() {
         }
     }
     let elapsed = start.elapsed().as_secs_f64();
+    let load_after = load_average();
 
     println!(
         "Measured by `ratios` in one run: {rounds} interleaved rounds over {} cases ({elapsed:.0} s), \
-         {} hardware threads; 1024² unless noted.\n",
+         {} hardware threads; 1024² unless noted.",
         cases.len(),
         std::thread::available_parallelism().map_or(0, |n| n.get()),
     );
+    let show = |l: Option<f64>| l.map_or("?".to_string(), |l| format!("{l:.2}"));
+    println!(
+        "Load average (1 min) before: {}, after: {} (this run adds about 1).",
+        show(load_before),
+        show(load_after)
+    );
+    if load_before.is_some_and(|l| l > 0.5) {
+        println!(
+            "**Other work was running**: two-thread ratios are not meaningful; rerun on an idle machine."
+        );
+    }
+    println!();
     println!("| target | measured (quartiles) | target | met |");
     println!("| --- | --- | --- | --- |");
     for r in &ratios {
