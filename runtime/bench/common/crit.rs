@@ -13,7 +13,7 @@ use grotto_runtime::{Field, Shape};
 use grotto_runtime_bench::{Call, Memcpy, case_inputs};
 
 /// Short runs: on a shared 2-core machine longer ones do not make single numbers more stable
-/// (the `ratios` example measures the stated ratios side by side instead).
+/// (the `ratios` bench measures the stated ratios side by side instead).
 pub fn config() -> Criterion {
     Criterion::default()
         .sample_size(10)

@@ -4,7 +4,7 @@
 //! distance to the nearest one (F1). Every adapter allocates its output, as grotto's generators
 //! do, and runs on one thread (none of the peers splits work itself).
 //!
-//! Included with `#[path]` by the benchmark and example targets that compare against peers (they
+//! Included with `#[path]` by the benchmark targets that compare against peers (they
 //! are dev-dependencies, which a `src/` module could not use).
 #![allow(
     dead_code,

@@ -1,5 +1,5 @@
-//! The harness shared by grotto-runtime's criterion benchmarks (`benches/`) and the `ratios`
-//! example: operator calls with named parameters, deterministic input fields, the memcpy
+//! The harness shared by grotto-runtime's benchmarks (`benches/`: the criterion ones and
+//! `ratios`): operator calls with named parameters, deterministic input fields, the memcpy
 //! baseline, and the programs the end-to-end benchmarks run.
 //!
 //! Everything goes through the runtime's public API ([`Executor::run_op`] for one operator,
@@ -360,47 +360,76 @@ pub fn case_inputs(fields: &[Field]) -> Vec<Option<Arc<Value>>> {
 /// The 3×3 kernel of the convolve benchmarks (a sharpen: the default Laplacian plus identity).
 pub const SHARPEN_3X3: [f32; 9] = [0.0, -1.0, 0.0, -1.0, 5.0, -1.0, 0.0, -1.0, 0.0];
 
+/// Runs every kind of call the benchmarks make, on tiny sizes, and checks the blur radii: a
+/// harness that no longer matches the operator list (a renamed parameter, a changed type) fails
+/// here in a second rather than minutes into a benchmark run. Called by the `ratios` bench and
+/// by this crate's unit test. Plain library code, so CI's clippy compiles it.
+pub fn check_harness() {
+    for (name, call, fields) in per_sample_cases(8) {
+        let out = call.run(1, None, case_inputs(&fields));
+        assert_eq!(field_of(&out).shape(), square(8, 4), "{name}");
+    }
+    let grey = input_field(square(16, 1), 1);
+    let rgba = input_field(square(16, 4), 2);
+    for (call, inputs) in [
+        (
+            Call::new("blur").num("radius", blur_radius(4, 16)),
+            vec![&rgba],
+        ),
+        (Call::new("edges"), vec![&grey]),
+        (
+            Call::new("convolve").kernel("kernel", 2, 3, &SHARPEN_3X3),
+            vec![&rgba],
+        ),
+        (Call::new("warp"), vec![&grey]),
+        (Call::new("displace"), vec![&rgba, &grey]),
+        (Call::new("normal_map").num("strength", 4.0), vec![&grey]),
+    ] {
+        let inputs: Vec<_> = inputs.into_iter().map(|f| Some(fresh(f))).collect();
+        for threads in [1, 2] {
+            call.run(threads, None, inputs.clone());
+        }
+    }
+    let volume = input_field(cube(8), 3);
+    Call::new("blur")
+        .num("radius", blur_radius(2, 8))
+        .run(2, None, vec![Some(fresh(&volume))]);
+    for call in [
+        Call::new("perlin")
+            .num("frequency", 4.0)
+            .num("octaves", 6.0),
+        Call::new("midpoint").num("seed", 1.0),
+        Call::new("white_noise").num("seed", 1.0),
+        Call::new("voronoi").num("count", 4096.0).num("mode", 2.0),
+    ] {
+        for shape in [square(16, 1), cube(8)] {
+            assert_eq!(field_of(&call.generate(2, shape)).shape(), shape);
+        }
+    }
+    let outs = run_program(&load(&texture_program(32)), 2);
+    assert_eq!(outs.len(), 2);
+    assert_eq!(field_of(&outs[0]).shape(), square(32, 4));
+    assert_eq!(field_of(&outs[1]).shape(), square(32, 3));
+    let sky = run_program(&load(&sky_program(16)), 1);
+    assert_eq!(field_of(&sky[0]).shape(), Shape::new(3, [16, 16, 6], 4));
+
+    // The radii the blur benchmarks name are the radii the runtime gets.
+    let radius = &Call::new("blur").def.params[0];
+    for px in [1, 4, 16, 64] {
+        let q = grotto_runtime::encode::quantise(radius, &ParamValue::Num(blur_radius(px, 1024)))
+            .expect("a Q8 radius");
+        let got = q[0] * 1024.0;
+        assert!(
+            (got - px as f32).abs() <= 0.01 * px as f32,
+            "blur radius {px} px is stored as {got} px"
+        );
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::*;
-
     #[test]
     fn every_call_the_benchmarks_make_is_accepted() {
-        for (name, call, fields) in per_sample_cases(8) {
-            let out = call.run(1, None, case_inputs(&fields));
-            assert_eq!(field_of(&out).shape(), square(8, 4), "{name}");
-        }
-        let grey = input_field(square(16, 1), 1);
-        for px in [1, 4] {
-            Call::new("blur").num("radius", blur_radius(px, 16)).run(
-                1,
-                None,
-                vec![Some(fresh(&grey))],
-            );
-        }
-        Call::new("convolve")
-            .kernel("kernel", 2, 3, &SHARPEN_3X3)
-            .run(2, None, vec![Some(fresh(&grey))]);
-        Call::new("perlin").generate(2, cube(8));
-        let outs = run_program(&load(&texture_program(32)), 2);
-        assert_eq!(outs.len(), 2);
-        assert_eq!(field_of(&outs[0]).shape(), square(32, 4));
-        assert_eq!(field_of(&outs[1]).shape(), square(32, 3));
-        let sky = run_program(&load(&sky_program(16)), 1);
-        assert_eq!(field_of(&sky[0]).shape(), Shape::new(3, [16, 16, 6], 4));
-    }
-
-    #[test]
-    fn blur_radii_quantise_to_the_named_pixel_counts() {
-        let p = &Call::new("blur").def.params[0];
-        for px in [1, 4, 16, 64] {
-            let q = grotto_runtime::encode::quantise(p, &ParamValue::Num(blur_radius(px, 1024)))
-                .expect("a Q8 radius");
-            let got = q[0] * 1024.0;
-            assert!(
-                (got - px as f32).abs() <= 0.01 * px as f32,
-                "{px} px → {got}"
-            );
-        }
+        super::check_harness();
     }
 }

@@ -1,7 +1,7 @@
 //! The performance targets, measured side by side in one run, printed as markdown tables.
 //!
 //! ```text
-//! cargo run --release -p grotto-runtime-bench --example ratios [-- ROUNDS]
+//! cargo bench -p grotto-runtime-bench --bench ratios [-- ROUNDS]
 //! ```
 //!
 //! Absolute times on a shared machine drift by 15–40 % over minutes, so a ratio of two criterion
@@ -29,8 +29,8 @@ use std::time::Instant;
 
 use grotto_runtime::{Field, Shape};
 use grotto_runtime_bench::{
-    Call, Memcpy, blur_radius, case_inputs, field_of, input_field, load, per_sample_cases,
-    run_program, samples, sky_program, square, texture_program,
+    Call, Memcpy, blur_radius, case_inputs, check_harness, field_of, input_field, load,
+    per_sample_cases, run_program, samples, sky_program, square, texture_program,
 };
 
 #[path = "../common/peers.rs"]
@@ -229,10 +229,13 @@ fn load_average() -> Option<f64> {
 
 fn main() {
     let load_before = load_average();
+    // `cargo bench` passes `--bench` (and criterion-style flags): the first number is ROUNDS.
     let rounds: usize = std::env::args()
-        .nth(1)
-        .map(|a| a.parse().expect("ROUNDS is a number"))
-        .unwrap_or(21);
+        .skip(1)
+        .find_map(|a| a.parse().ok())
+        .unwrap_or(21)
+        .max(1);
+    check_harness();
     let grey = square(N, 1);
     let rgba = square(N, 4);
     let mut ratios = Vec::new();
