@@ -230,10 +230,13 @@ fn load_average() -> Option<f64> {
 fn main() {
     let load_before = load_average();
     // `cargo bench` passes `--bench` (and criterion-style flags): the first number is ROUNDS.
-    let rounds: usize = std::env::args()
-        .skip(1)
+    // Without `--bench` (`cargo test --benches`) one round only checks that every case runs.
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let benching = args.iter().any(|a| a == "--bench");
+    let rounds: usize = args
+        .iter()
         .find_map(|a| a.parse().ok())
-        .unwrap_or(21)
+        .unwrap_or(if benching { 21 } else { 1 })
         .max(1);
     check_harness();
     let grey = square(N, 1);
