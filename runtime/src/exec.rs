@@ -100,15 +100,66 @@ pub struct NoObserver;
 
 impl Observer for NoObserver {}
 
+/// Freed buffers kept for reuse, so a chain of operators writes into memory that is already
+/// mapped instead of faulting in fresh pages for every output (for a 1024² RGBA field that costs
+/// more than the operator itself). It holds at most [`Pool::CAPACITY`] buffers, so memory in use
+/// stays within the validated peak plus that many spare buffers; buffers are reused only by
+/// allocations within half to all of their capacity. Used only on the executor's thread.
+#[derive(Debug, Default)]
+pub struct Pool {
+    buffers: core::cell::RefCell<Vec<Vec<f32>>>,
+}
+
+impl Pool {
+    pub const CAPACITY: usize = 2;
+
+    /// A buffer of `len` values with unspecified contents, if one fits.
+    pub fn take(&self, len: usize) -> Option<Vec<f32>> {
+        let mut buffers = self.buffers.try_borrow_mut().ok()?;
+        let best = buffers
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.capacity() >= len && b.capacity() / 2 <= len)
+            .min_by_key(|(_, b)| b.capacity())
+            .map(|(i, _)| i)?;
+        let mut v = buffers.swap_remove(best);
+        v.truncate(len);
+        v.resize(len, 0.0);
+        Some(v)
+    }
+
+    /// Keeps a buffer for reuse (the oldest is dropped when the pool is full).
+    pub fn give(&self, buffer: Vec<f32>) {
+        if let Ok(mut buffers) = self.buffers.try_borrow_mut() {
+            if buffers.len() == Self::CAPACITY {
+                buffers.remove(0);
+            }
+            buffers.push(buffer);
+        }
+    }
+
+    /// Keeps a value's buffer for reuse.
+    pub fn recycle(&self, value: Value) {
+        match value {
+            Value::Field(f) | Value::Cube(f) => self.give(f.into_vec()),
+            Value::Mesh(_) => {}
+        }
+    }
+}
+
 /// Runs validated programs. Results do not depend on the thread count.
-#[derive(Clone, Copy, Debug)]
+#[derive(Debug)]
 pub struct Executor {
     threads: usize,
+    pool: Pool,
 }
 
 impl Default for Executor {
     fn default() -> Self {
-        Executor { threads: 1 }
+        Executor {
+            threads: 1,
+            pool: Pool::default(),
+        }
     }
 }
 
@@ -123,7 +174,14 @@ impl Executor {
     pub fn with_threads(threads: usize) -> Self {
         Executor {
             threads: threads.max(1),
+            pool: Pool::default(),
         }
+    }
+
+    /// Hands a value's buffer back for reuse by later operators (for callers that run operators
+    /// one at a time with [`Executor::run_op`]).
+    pub fn recycle(&self, value: Value) {
+        self.pool.recycle(value);
     }
 
     pub fn threads(&self) -> usize {
@@ -180,8 +238,19 @@ impl Executor {
             inputs: &mut inputs,
             out,
             par,
+            pool: &self.pool,
         };
-        (def.run)(&mut ctx).map_err(RunOpError::Exec)
+        let value = (def.run)(&mut ctx).map_err(RunOpError::Exec)?;
+        self.recycle_inputs(&mut inputs);
+        Ok(value)
+    }
+
+    fn recycle_inputs(&self, inputs: &mut [Option<Arc<Value>>]) {
+        for input in inputs.iter_mut() {
+            if let Some(v) = input.take().and_then(|a| Arc::try_unwrap(a).ok()) {
+                self.pool.recycle(v);
+            }
+        }
     }
 
     /// Runs the program and returns its outputs in order.
@@ -250,17 +319,19 @@ impl Executor {
                                 inputs: &mut inputs[..def.inputs.len()],
                                 out,
                                 par,
+                                pool: &self.pool,
                             };
                             let value = (def.run)(&mut ctx).map_err(at)?;
-                            debug_assert_eq!(
-                                value.value_type(),
-                                out,
+                            debug_assert!(
+                                out.admits(&value.value_type()),
                                 "{} returned another type than it inferred",
                                 def.name
                             );
                             Arc::new(value)
                         }
                     };
+                    // Inputs whose last use this was: their buffers serve later outputs.
+                    self.recycle_inputs(&mut inputs);
                     observer.produced(index, &value);
                     stack.push(value);
                 }

@@ -106,7 +106,7 @@ pub fn infer_mix(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
 /// Constant colour: every sample is the RGBA colour (T4 utility).
 pub fn run_constant(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let colour = Params::new(ctx.params).rgba();
-    let mut out = ctx.alloc_out()?;
+    let mut out = ctx.alloc_out_for_overwrite()?;
     let row_len = out.shape().row_len();
     ctx.par.rows(out.data_mut(), row_len, |_, row| {
         for s in row.chunks_exact_mut(4) {
@@ -180,7 +180,7 @@ pub fn run_extract(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let which = Params::new(ctx.params).u32() as usize;
     let src = ctx.field(0);
     let ch = src.shape().channels as usize;
-    let mut out = ctx.alloc_out()?;
+    let mut out = ctx.alloc_out_for_overwrite()?;
     let row_len = out.shape().row_len();
     ctx.par.rows(out.data_mut(), row_len, |r, row| {
         let input = src.row(r);
@@ -251,7 +251,7 @@ fn binary(
         return Ok(ctx.wrap(out));
     }
     let (a, b) = (ctx.field(0), ctx.field(1));
-    let mut out = ctx.alloc_out()?;
+    let mut out = ctx.alloc_out_for_overwrite()?;
     let alpha_from_a = ca == 4 || cb != 4;
     let row_len = out.shape().row_len();
     ctx.par.rows(out.data_mut(), row_len, |r, row| {
@@ -303,56 +303,91 @@ pub fn run_max(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
 /// is 1 when it has none), colour `α·top + (1 − α)·base`, and alpha `α + base.a·(1 − α)`.
 pub fn run_blend(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let opacity = Params::new(ctx.params).f32();
-    let (base, top) = (ctx.field(0), ctx.field(1));
-    let (cb, ct) = (
-        base.shape().channels as usize,
-        top.shape().channels as usize,
-    );
-    let mut out = ctx.alloc_out()?;
-    let channels = out.shape().channels as usize;
-    let row_len = out.shape().row_len();
-    ctx.par.rows(out.data_mut(), row_len, |r, row| {
-        let (rb, rt) = (base.row(r), top.row(r));
-        for (x, o) in row.chunks_exact_mut(channels).enumerate() {
-            let (sb, st) = (&rb[x * cb..], &rt[x * ct..]);
-            let alpha = if ct == 4 { st[3] * opacity } else { opacity };
-            for (c, v) in o.iter_mut().enumerate() {
-                *v = if c == 3 {
-                    alpha + expand(sb, cb, 3) * (1.0 - alpha)
-                } else {
-                    alpha * expand(st, ct, c) + (1.0 - alpha) * expand(sb, cb, c)
-                };
-            }
+    let sample = move |sb: &[f32], cb: usize, st: &[f32], ct: usize, o: &mut [f32]| {
+        let alpha = if ct == 4 { st[3] * opacity } else { opacity };
+        for (c, v) in o.iter_mut().enumerate() {
+            *v = if c == 3 {
+                alpha + expand(sb, cb, 3) * (1.0 - alpha)
+            } else {
+                alpha * expand(st, ct, c) + (1.0 - alpha) * expand(sb, cb, c)
+            };
         }
-    })?;
-    Ok(ctx.wrap(out))
+    };
+    per_sample_2(ctx, sample)
 }
 
 /// Mix by mask: `a + (b − a)·m` on every channel, `m` the mask's grey.
 pub fn run_mix(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
-    let (a, b, m) = (ctx.field(0), ctx.field(1), ctx.field(2));
-    let (ca, cb, cm) = (
-        a.shape().channels as usize,
-        b.shape().channels as usize,
-        m.shape().channels as usize,
-    );
-    let mut out = ctx.alloc_out()?;
-    let channels = out.shape().channels as usize;
-    let row_len = out.shape().row_len();
-    ctx.par.rows(out.data_mut(), row_len, |r, row| {
-        let (ra, rb, rm) = (a.row(r), b.row(r), m.row(r));
-        for (x, o) in row.chunks_exact_mut(channels).enumerate() {
-            let (sa, sb) = (&ra[x * ca..], &rb[x * cb..]);
-            let sm = &rm[x * cm..];
-            let t = if cm >= 3 {
-                luma(sm[0], sm[1], sm[2])
-            } else {
-                sm[0]
-            };
+    // Hold the mask by its own reference, so the first input can still be written in place.
+    let Some(mask_value) = ctx.inputs[2].clone() else {
+        unreachable!("validation guarantees the mask")
+    };
+    let Some(m) = mask_value.field() else {
+        unreachable!("validation guarantees the mask is a field")
+    };
+    let cm = m.shape().channels as usize;
+    // The mask as grey, one value per sample, read by sample index across the whole field.
+    let mask = |i: usize| {
+        let s = &m.data()[i * cm..];
+        if cm >= 3 {
+            luma(s[0], s[1], s[2])
+        } else {
+            s[0]
+        }
+    };
+    per_sample_3(
+        ctx,
+        move |sa: &[f32], ca: usize, sb: &[f32], cb: usize, i: usize, o: &mut [f32]| {
+            let t = mask(i);
             for (c, v) in o.iter_mut().enumerate() {
                 let (va, vb) = (expand(sa, ca, c), expand(sb, cb, c));
                 *v = va + (vb - va) * t;
             }
+        },
+    )
+}
+
+/// Runs `f(first, first_channels, second, second_channels, out)` for every sample, writing into
+/// the first input's buffer when it already has the output's channel count (so nothing is
+/// allocated), else into a new field. Both paths compute the same operations per sample.
+fn per_sample_2(
+    ctx: &mut OpCtx<'_>,
+    f: impl Fn(&[f32], usize, &[f32], usize, &mut [f32]) + Sync,
+) -> Result<Value, ExecError> {
+    per_sample_3(ctx, move |a, ca, b, cb, _, o| f(a, ca, b, cb, o))
+}
+
+/// [`per_sample_2`] that also passes the sample's index (for a third input read by the caller).
+fn per_sample_3(
+    ctx: &mut OpCtx<'_>,
+    f: impl Fn(&[f32], usize, &[f32], usize, usize, &mut [f32]) + Sync,
+) -> Result<Value, ExecError> {
+    let channels = ctx.out.shape.channels as usize;
+    let (ca, cb) = (
+        ctx.field(0).shape().channels as usize,
+        ctx.field(1).shape().channels as usize,
+    );
+    let width = ctx.out.shape.width() as usize;
+    let row_len = ctx.out.shape.row_len();
+    if ca == channels {
+        let mut out = ctx.take_field(0)?;
+        let b = ctx.field(1);
+        ctx.par.rows(out.data_mut(), row_len, |r, row| {
+            let rb = b.row(r);
+            for (x, o) in row.chunks_exact_mut(channels).enumerate() {
+                let mut sa = [0.0f32; 4];
+                sa[..channels].copy_from_slice(o);
+                f(&sa[..channels], ca, &rb[x * cb..], cb, r * width + x, o);
+            }
+        })?;
+        return Ok(ctx.wrap(out));
+    }
+    let (a, b) = (ctx.field(0), ctx.field(1));
+    let mut out = ctx.alloc_out_for_overwrite()?;
+    ctx.par.rows(out.data_mut(), row_len, |r, row| {
+        let (ra, rb) = (a.row(r), b.row(r));
+        for (x, o) in row.chunks_exact_mut(channels).enumerate() {
+            f(&ra[x * ca..], ca, &rb[x * cb..], cb, r * width + x, o);
         }
     })?;
     Ok(ctx.wrap(out))
@@ -373,7 +408,7 @@ pub fn run_gradient(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let lut = gradient_lut(stops, smooth);
     let src = ctx.field(0);
     let ch = src.shape().channels as usize;
-    let mut out = ctx.alloc_out()?;
+    let mut out = ctx.alloc_out_for_overwrite()?;
     let row_len = out.shape().row_len();
     ctx.par.rows(out.data_mut(), row_len, |r, row| {
         let input = src.row(r);

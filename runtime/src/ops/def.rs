@@ -198,6 +198,8 @@ pub struct OpCtx<'a> {
     /// The type validation inferred for the output; `run` must return exactly this.
     pub out: ValueType,
     pub par: Par<'a>,
+    /// Buffers freed by earlier operators, for outputs.
+    pub pool: &'a crate::exec::Pool,
 }
 
 impl core::fmt::Debug for OpCtx<'_> {
@@ -255,7 +257,20 @@ impl OpCtx<'_> {
 
     /// A zeroed field of the inferred output shape.
     pub fn alloc_out(&self) -> Result<Field, ExecError> {
-        Field::try_new(self.out.shape).map_err(|_| oom())
+        let mut f = self.alloc_out_for_overwrite()?;
+        f.data_mut().fill(0.0);
+        Ok(f)
+    }
+
+    /// A field of the inferred output shape whose contents are unspecified (a reused buffer):
+    /// only for operators that write every value, so no stale value can reach the output.
+    pub fn alloc_out_for_overwrite(&self) -> Result<Field, ExecError> {
+        let shape = self.out.shape;
+        let len = usize::try_from(shape.values().ok_or_else(oom)?).map_err(|_| oom())?;
+        match self.pool.take(len) {
+            Some(data) => Field::from_vec(shape, data).ok_or_else(oom),
+            None => Field::try_new(shape).map_err(|_| oom()),
+        }
     }
 
     /// Wraps a field as the value kind this operator outputs.
