@@ -66,7 +66,8 @@ fi
 # Names: every single-line meta!("...") string of the operator list (operator and parameter
 # names, labels, docs) of 4+ characters. Rust strings are not NUL-terminated, so they can sit
 # inside longer printable runs: match substrings, and ignore the ones the baseline (std) has too.
-strings -n 3 "$probe" >"$dir/probe.strings"
+# Panic locations name source files (runtime/src/ops/perlin.rs); those are paths, not editor text.
+strings -n 3 "$probe" | sed -E 's#[A-Za-z0-9_./-]+\.rs##g' >"$dir/probe.strings"
 strings -n 3 "$empty" >"$dir/empty.strings"
 leaked=()
 while IFS= read -r name; do

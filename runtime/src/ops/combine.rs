@@ -274,29 +274,41 @@ fn binary(
     Ok(ctx.wrap(out))
 }
 
+/// `binary` with the per-channel function: a closure of its own (one specialised copy of the loops
+/// per operator) with `fast`, a plain function pointer without it (one copy shared by all five).
+macro_rules! arith {
+    ($ctx:expr, $f:expr) => {{
+        #[cfg(feature = "fast")]
+        let r = binary($ctx, $f);
+        #[cfg(not(feature = "fast"))]
+        let r = binary($ctx, $f as fn(f32, f32) -> f32);
+        r
+    }};
+}
+
 /// Add: `a + b` (T4).
 pub fn run_add(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
-    binary(ctx, |a, b| a + b)
+    arith!(ctx, |a, b| a + b)
 }
 
 /// Subtract: `a − b` (T4).
 pub fn run_subtract(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
-    binary(ctx, |a, b| a - b)
+    arith!(ctx, |a, b| a - b)
 }
 
 /// Multiply: `a · b` (T4).
 pub fn run_multiply(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
-    binary(ctx, |a, b| a * b)
+    arith!(ctx, |a, b| a * b)
 }
 
 /// Minimum: `min(a, b)`.
 pub fn run_min(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
-    binary(ctx, f32::min)
+    arith!(ctx, f32::min)
 }
 
 /// Maximum: `max(a, b)`.
 pub fn run_max(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
-    binary(ctx, f32::max)
+    arith!(ctx, f32::max)
 }
 
 /// Alpha blend (T4 "add with respect to alpha", eq. 3.8): with `α = top.a · opacity` (top's alpha

@@ -15,6 +15,7 @@ use crate::rng::{mix32, unit_f32};
 use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError};
 use super::midpoint::midpoint_field;
 use super::perlin::PerlinParams;
+#[cfg(feature = "fast")]
 use super::perlin_rows::perlin_field;
 
 pub fn infer_white(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
@@ -72,7 +73,27 @@ pub fn run_perlin(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
         persistence: p.f32(),
         amplitude: p.f32(),
     };
+    #[cfg(feature = "fast")]
     let field = perlin_field(ctx.out.shape, &params, ctx.par)?;
+    #[cfg(not(feature = "fast"))]
+    let field = {
+        // The plain reference, one sample at a time: same bits, far less code.
+        let shape = ctx.out.shape;
+        let (w, h) = (shape.width() as usize, shape.height() as usize);
+        let mut field = ctx.alloc_out_for_overwrite()?;
+        ctx.par.rows(field.data_mut(), w, |r, row| {
+            for (x, v) in row.iter_mut().enumerate() {
+                *v = super::perlin_reference(
+                    shape,
+                    &params,
+                    x as u32,
+                    (r % h) as u32,
+                    (r / h) as u32,
+                );
+            }
+        })?;
+        field
+    };
     Ok(ctx.wrap(field))
 }
 

@@ -101,7 +101,12 @@ pub fn run(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let (seed, count, mode) = (p.u32(), p.u32(), p.u32());
     let shape = field_shape(ctx.out.shape);
     let points = voronoi_points(seed, count.max(1), shape).ok_or_else(oom)?;
+    #[cfg(feature = "fast")]
     let field = accel::field(shape, &points, VoronoiMode::from_index(mode), ctx.par)?;
+    // The brute-force reference: the same bits (a test compares them), far less code.
+    #[cfg(not(feature = "fast"))]
+    let field =
+        voronoi_brute_force(shape, &points, VoronoiMode::from_index(mode)).ok_or_else(oom)?;
     Ok(ctx.wrap(field))
 }
 
