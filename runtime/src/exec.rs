@@ -252,9 +252,9 @@ impl Executor {
                                 par,
                             };
                             let value = (def.run)(&mut ctx).map_err(at)?;
-                            debug_assert_eq!(
-                                value.value_type(),
-                                out,
+                            // A mesh's inferred type is a bound its value must fit.
+                            debug_assert!(
+                                out.admits(&value.value_type()),
                                 "{} returned another type than it inferred",
                                 def.name
                             );

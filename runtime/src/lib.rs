@@ -44,6 +44,7 @@ pub mod field;
 pub mod ops;
 pub mod par;
 pub mod rng;
+pub mod sample;
 pub mod validate;
 
 pub use bytecode::{DecodeError, DecodeErrorKind, Instr, MAGIC, Program, VERSION};

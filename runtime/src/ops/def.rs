@@ -22,6 +22,8 @@ pub enum Category {
     Combine,
     /// Procedural sky elements for cube maps (S2).
     Sky,
+    /// Volumes and the operators that make meshes of them and of height maps (G1–G8).
+    Geometry,
 }
 
 /// One input pin.

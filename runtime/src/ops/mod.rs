@@ -14,6 +14,7 @@
 mod combine;
 mod def;
 mod filter;
+mod geometry;
 mod noise;
 mod sky;
 mod voronoi;
@@ -22,6 +23,7 @@ mod warp;
 pub use def::{
     Category, InferCtx, Inferred, InputDef, OpCtx, OpDef, ParamDef, ParamDefault, Params, TypeError,
 };
+pub use geometry::{Extract, MC, MT, NormalMode, Scheme, extract, noise_1d, terrain, tunnel_curve};
 pub use noise::{perlin_point, perlin_row};
 pub use voronoi::{voronoi_brute_force, voronoi_field};
 
@@ -149,8 +151,37 @@ const ELEVATION: ParamDef = num(
     0.050_000_012,
 );
 
+/// How a mesh operator computes its normals (G6).
+const NORMALS: ParamDef = choice(
+    meta!("normals"),
+    meta!("Normals"),
+    labels!["Face", "Average", "Area-weighted", "Gradient"],
+    4,
+    3,
+);
+
+/// Threshold, smoothing and normals: the parameters of marching cubes and tetrahedra.
+const SURFACE_PARAMS: &[ParamDef] = &[
+    num(
+        meta!("threshold"),
+        meta!("Threshold"),
+        Codec::Small,
+        0.0,
+        1.0,
+        0.5,
+    ),
+    choice(
+        meta!("smoothing"),
+        meta!("Smoothing"),
+        labels!["Off (edge midpoints)", "On (interpolated)"],
+        2,
+        1,
+    ),
+    NORMALS,
+];
+
 /// Every operator, in opcode order. Append only: an opcode is never renumbered or reused.
-pub static OPS: [OpDef; 27] = [
+pub static OPS: [OpDef; 33] = [
     // --- Generators (R1–R3, V1–V3, T4) ---------------------------------------------------------
     OpDef {
         opcode: 0x10,
@@ -829,5 +860,168 @@ pub static OPS: [OpDef; 27] = [
         sized: false,
         infer: sky::infer_same_cube,
         run: sky::run_clouds,
+    },
+    // --- Geometry (G1–G8) -----------------------------------------------------------------------
+    OpDef {
+        opcode: 0x2B,
+        name: meta!("threshold"),
+        label: meta!("Threshold"),
+        category: Category::Color,
+        doc: meta!("1 where the value is at least the level, else 0 (G1: inside is density >= T)"),
+        inputs: &[IN],
+        output: Kind::Field,
+        params: &[num(
+            meta!("level"),
+            meta!("Level"),
+            Codec::Small,
+            0.0,
+            1.0,
+            0.5,
+        )],
+        sized: false,
+        infer: geometry::infer_volume,
+        run: geometry::run_threshold,
+    },
+    OpDef {
+        opcode: 0x2C,
+        name: meta!("falloff"),
+        label: meta!("Radial falloff"),
+        category: Category::Geometry,
+        doc: meta!(
+            "Multiplies by a factor falling from 1 at the inner radius to 0 at the outer one, so a cave volume closes (G8)"
+        ),
+        inputs: &[IN],
+        output: Kind::Field,
+        params: &[
+            num(
+                meta!("inner"),
+                meta!("Inner radius (fraction of size)"),
+                Codec::Small,
+                0.0,
+                1.0,
+                0.25,
+            ),
+            num(
+                meta!("outer"),
+                meta!("Outer radius (fraction of size)"),
+                Codec::Small,
+                0.0,
+                1.0,
+                0.5,
+            ),
+            num(
+                meta!("exponent"),
+                meta!("Exponent"),
+                Codec::Small,
+                0.0,
+                16.0,
+                1.0,
+            ),
+        ],
+        sized: false,
+        infer: geometry::infer_volume,
+        run: geometry::run_falloff,
+    },
+    OpDef {
+        opcode: 0x2D,
+        name: meta!("tunnel"),
+        label: meta!("Tunnel"),
+        category: Category::Geometry,
+        doc: meta!(
+            "Paints or carves tubes along lightning-like curves between opposite corners of a volume (G8)"
+        ),
+        inputs: &[IN],
+        output: Kind::Field,
+        params: &[
+            seed(),
+            num(meta!("count"), meta!("Curves"), Codec::U8, 1.0, 8.0, 2.0),
+            num(
+                meta!("radius"),
+                meta!("Radius (fraction of size)"),
+                Codec::Q8,
+                0.0,
+                0.25,
+                0.25 * (82.0 / 255.0),
+            ),
+            num(
+                meta!("wiggle"),
+                meta!("Wiggle (fraction of size)"),
+                Codec::Q8,
+                0.0,
+                0.5,
+                0.5 * (102.0 / 255.0),
+            ),
+            num(
+                meta!("frequency"),
+                meta!("Wiggle frequency"),
+                Codec::U8,
+                1.0,
+                32.0,
+                4.0,
+            ),
+            choice(
+                meta!("mode"),
+                meta!("Mode"),
+                labels!["Carve", "Paint"],
+                2,
+                0,
+            ),
+        ],
+        sized: false,
+        infer: geometry::infer_tunnel,
+        run: geometry::run_tunnel,
+    },
+    OpDef {
+        opcode: 0x2E,
+        name: meta!("marching_tetrahedra"),
+        label: meta!("Marching tetrahedra"),
+        category: Category::Geometry,
+        doc: meta!(
+            "The surface density = T of a 3D volume, six tetrahedra per cube; welded, with normals (G3-G6)"
+        ),
+        inputs: &[input(meta!("volume"))],
+        output: Kind::Mesh,
+        params: SURFACE_PARAMS,
+        sized: false,
+        infer: geometry::infer_mt,
+        run: geometry::run_mt,
+    },
+    OpDef {
+        opcode: 0x2F,
+        name: meta!("marching_cubes"),
+        label: meta!("Marching cubes"),
+        category: Category::Geometry,
+        doc: meta!(
+            "The surface density = T of a 3D volume by a crack-free cube table; welded, with normals (G2, G4-G6)"
+        ),
+        inputs: &[input(meta!("volume"))],
+        output: Kind::Mesh,
+        params: SURFACE_PARAMS,
+        sized: false,
+        infer: geometry::infer_mc,
+        run: geometry::run_mc,
+    },
+    OpDef {
+        opcode: 0x30,
+        name: meta!("terrain"),
+        label: meta!("Terrain"),
+        category: Category::Geometry,
+        doc: meta!("A height map as a grid mesh of 2(w-1)(h-1) triangles with UVs, y up (G7)"),
+        inputs: &[input(meta!("height"))],
+        output: Kind::Mesh,
+        params: &[
+            num(
+                meta!("scale"),
+                meta!("Height scale (fraction of size)"),
+                Codec::Small,
+                0.0,
+                16.0,
+                0.25,
+            ),
+            NORMALS,
+        ],
+        sized: false,
+        infer: geometry::infer_terrain,
+        run: geometry::run_terrain,
     },
 ];

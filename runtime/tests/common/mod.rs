@@ -54,7 +54,11 @@ pub fn goldens() -> Vec<Golden> {
         // Inputs come from fixture generators; an operator that refuses 2D inputs (volumes) gets
         // 3D ones, and the first size it accepts is its golden.
         let cube = def.inputs.iter().any(|i| i.kind == Kind::Cube);
-        let sizes: &[(u8, [u32; 3])] = if cube { &[(2, [64, 64, 1])] } else { &[(2, [128, 128, 1]), (3, [32, 32, 32])] };
+        let sizes: &[(u8, [u32; 3])] = if cube {
+            &[(2, [64, 64, 1])]
+        } else {
+            &[(2, [128, 128, 1]), (3, [32, 32, 32])]
+        };
         let mut accepted = None;
         for (dims, size) in sizes {
             let bytes = with_fixtures(def, *dims, *size);
@@ -64,7 +68,10 @@ pub fn goldens() -> Vec<Golden> {
             }
         }
         let bytes = accepted.unwrap_or_else(|| panic!("{}: no fixture size validates", def.name));
-        out.push(Golden { name: def.name.to_string(), bytes });
+        out.push(Golden {
+            name: def.name.to_string(),
+            bytes,
+        });
     }
     out
 }

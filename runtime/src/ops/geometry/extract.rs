@@ -1,0 +1,470 @@
+//! Surface extraction: a density volume to a welded triangle mesh with gradient normals (G2–G6).
+//!
+//! **Cells.** Cell `(x, y, z)` spans samples `x..=x+1`, `y..=y+1`, `z..=z+1`, for
+//! `x < w − 1` and so on: cells do not wrap, so a volume whose solid touches its boundary gives a
+//! mesh that is open there. Inside is density ≥ T (G1).
+//!
+//! **Units.** A vertex at sample coordinates `(x, y, z)` is placed at `(x, y, z) / n`, where `n`
+//! is the volume's largest axis — the runtime's "sample `i` sits at `i / n`" convention with one
+//! scale for all axes, so shapes keep their proportions and a volume at twice the resolution gives
+//! the same surface in the same place.
+//!
+//! **Vertices (G4, G5).** Every edge a triangle may use belongs to the sample at its lower end
+//! (marching cubes uses the x, y and z edges of each sample, marching tetrahedra also the three
+//! face diagonals and the main diagonal). A vertex is made once per crossing edge, at
+//! `(1 − t)·Sa + t·Sb` with `t = (T − Ha)/(Hb − Ha)` kept within `[2⁻¹⁰, 1 − 2⁻¹⁰]` (so a sample
+//! exactly at T cannot collapse triangles to a point; the edge midpoint with smoothing off), and
+//! its index is kept in a per-layer array indexed by the owning sample. The triangles of a cell
+//! read their vertices from those arrays: welding is an array lookup, O(n), no hash map and no
+//! comparison of coordinates. Vertex normals come from the density gradient by central
+//! differences with wrap (eq. 3.6) at both ends of the edge, interpolated with the same `t`, and
+//! point out of the solid: `n = −g / |g|`.
+//!
+//! **Empty cells.** Only about 2 % of a typical volume's cells hold surface. Each row of samples is
+//! first turned into bit words (`density ≥ T`, see `bits.rs`); a cell row's corner words are
+//! combined with AND/OR and shifts into a word of "mixed" cells, and only their set bits are
+//! visited. Edge crossings are found the same way (XOR of shifted sign words). A row without
+//! surface costs a few word operations per 64 cells.
+//!
+//! **Passes.** (1) The sign words of every layer. (2) Per slab (see `weld.rs`), its vertex and
+//! triangle counts — popcounts and table lookups — so the output is allocated once at its exact
+//! size and a mesh over its bound stops before anything is built. (3) Per slab, vertices and
+//! triangles written straight into their places. Each pass runs its slabs on any number of
+//! threads; the result does not depend on how many.
+//!
+//! Rejected: a hash map from edge key to vertex index (the thesis's search tree made O(1)):
+//! simpler to write, but hashing every crossing costs more than the whole sign classification,
+//! and iteration order would need sorting to be deterministic. Also rejected: per-slab growing
+//! buffers joined at the end (the first version): reallocation and the join copied the mesh
+//! twice and were a fifth of the time on surface-rich volumes.
+
+use alloc::vec::Vec;
+
+use crate::exec::{ExecError, ExecErrorKind};
+use crate::field::Mesh;
+use crate::par::Par;
+
+use super::bits::{case, crossings, mixed, signs_of_row};
+use super::tables::Scheme;
+use super::weld::{Slabs, par_each, split_by};
+
+/// The smallest edge fraction a vertex may have (2⁻¹⁰; `1 − T_MIN` the largest).
+pub const T_MIN: f32 = 1.0 / 1024.0;
+
+/// What to extract.
+#[derive(Clone, Copy, Debug)]
+pub struct Extract<'a> {
+    /// One density per sample, `w·h·d` of them, x fastest.
+    pub density: &'a [f32],
+    pub size: [usize; 3],
+    pub threshold: f32,
+    /// Interpolate along edges (G4); off: edge midpoints.
+    pub smooth: bool,
+    pub scheme: &'static Scheme,
+    pub max_triangles: u32,
+    pub max_vertices: u32,
+}
+
+fn oom() -> ExecError {
+    super::super::def::oom()
+}
+
+fn zeroed<T: Copy + Default>(len: usize) -> Result<Vec<T>, ExecError> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len).map_err(|_| oom())?;
+    v.resize(len, T::default());
+    Ok(v)
+}
+
+/// Extracts the surface as a welded mesh with gradient normals, on `par.threads` threads.
+pub fn extract(job: &Extract<'_>, par: &Par<'_>) -> Result<Mesh, ExecError> {
+    let [w, h, d] = job.size;
+    if w < 2 || h < 2 || d < 2 || job.density.len() != w * h * d {
+        return Ok(Mesh::default());
+    }
+    let slabs = Slabs::new(d);
+    let layer = h * w.div_ceil(64);
+
+    // Pass 1: sign words, each slab its own layers.
+    let mut signs: Vec<u64> = zeroed(d * layer)?;
+    let lens: Vec<usize> = (0..slabs.count)
+        .map(|k| slabs.layers(k).len() * layer)
+        .collect();
+    let mut parts = split_by(&mut signs, &lens)?;
+    par_each(
+        par,
+        &mut parts,
+        || Ok(()),
+        |_, k, part| {
+            for (j, z) in slabs.layers(k).enumerate() {
+                job.signs_of_layer(z, &mut part[j * layer..][..layer]);
+            }
+            Ok(())
+        },
+    )?;
+    drop(parts);
+    let pass = Pass {
+        job,
+        signs: &signs,
+        layer,
+        slabs,
+    };
+
+    // Pass 2: counts, then the output at its exact size.
+    let mut counts: Vec<(usize, usize)> = zeroed(slabs.count)?;
+    par_each(
+        par,
+        &mut counts,
+        || Ok(()),
+        |_, k, c| {
+            *c = pass.count(k);
+            Ok(())
+        },
+    )?;
+    let vertices: usize = counts.iter().map(|c| c.0).sum();
+    let triangles: usize = counts.iter().map(|c| c.1).sum();
+    if triangles > job.max_triangles as usize || vertices > job.max_vertices as usize {
+        return Err(ExecError {
+            offset: 0,
+            kind: ExecErrorKind::TooManyTriangles,
+        });
+    }
+    let mut mesh = Mesh {
+        positions: zeroed(vertices)?,
+        normals: zeroed(vertices)?,
+        uvs: Vec::new(),
+        indices: zeroed(3 * triangles)?,
+    };
+
+    // Pass 3: every slab writes its run.
+    let vlens: Vec<usize> = counts.iter().map(|c| c.0).collect();
+    let ilens: Vec<usize> = counts.iter().map(|c| 3 * c.1).collect();
+    let positions = split_by(&mut mesh.positions, &vlens)?;
+    let normals = split_by(&mut mesh.normals, &vlens)?;
+    let indices = split_by(&mut mesh.indices, &ilens)?;
+    let mut first = 0u32;
+    let mut outs = Vec::new();
+    outs.try_reserve_exact(slabs.count).map_err(|_| oom())?;
+    for ((positions, normals), indices) in positions.into_iter().zip(normals).zip(indices) {
+        let n = positions.len() as u32;
+        outs.push(Out {
+            first,
+            positions,
+            normals,
+            indices,
+        });
+        first += n;
+    }
+    par_each(
+        par,
+        &mut outs,
+        || Ids::new(job),
+        |ids, k, out| {
+            pass.emit(k, ids, out);
+            Ok(())
+        },
+    )?;
+    drop(outs);
+    Ok(mesh)
+}
+
+/// One slab's part of the output: its vertices (numbered from `first`) and its triangles.
+struct Out<'a> {
+    first: u32,
+    positions: &'a mut [[f32; 3]],
+    normals: &'a mut [[f32; 3]],
+    indices: &'a mut [u32],
+}
+
+/// A worker's vertex-index arrays: per in-layer direction two sample layers (by parity), per
+/// upward direction one, each `w·h` entries indexed by the edge's lower sample. Entries are only
+/// read for edges that cross, which were written in the same cell layer, so they need no clearing.
+struct Ids {
+    ids: Vec<u32>,
+}
+
+impl Ids {
+    fn new(job: &Extract<'_>) -> Result<Self, ExecError> {
+        let [w, h, _] = job.size;
+        let arrays = 2 * job.scheme.in_layer.len() + job.scheme.cross.len();
+        Ok(Ids {
+            ids: zeroed(arrays * w * h)?,
+        })
+    }
+}
+
+impl Extract<'_> {
+    #[inline]
+    fn at(&self, x: usize, y: usize, z: usize) -> f32 {
+        let [w, h, _] = self.size;
+        self.density[(z * h + y) * w + x]
+    }
+
+    /// The central-difference gradient at a sample, with wrap (eq. 3.6).
+    #[inline(always)]
+    fn gradient(&self, x: usize, y: usize, z: usize) -> [f32; 3] {
+        let [w, h, d] = self.size;
+        let dens = self.density;
+        let i = (z * h + y) * w + x;
+        let wh = w * h;
+        if x > 0 && x + 1 < w && y > 0 && y + 1 < h && z > 0 && z + 1 < d {
+            // Away from the borders no neighbour wraps (the same values as below).
+            return [
+                dens[i + 1] - dens[i - 1],
+                dens[i + w] - dens[i - w],
+                dens[i + wh] - dens[i - wh],
+            ];
+        }
+        let row = (z * h + y) * w;
+        let (xm, xp) = (
+            if x == 0 { w - 1 } else { x - 1 },
+            if x + 1 == w { 0 } else { x + 1 },
+        );
+        let (ym, yp) = (
+            if y == 0 { h - 1 } else { y - 1 },
+            if y + 1 == h { 0 } else { y + 1 },
+        );
+        let (zm, zp) = (
+            if z == 0 { d - 1 } else { z - 1 },
+            if z + 1 == d { 0 } else { z + 1 },
+        );
+        [
+            dens[row + xp] - dens[row + xm],
+            dens[(z * h + yp) * w + x] - dens[(z * h + ym) * w + x],
+            dens[(zp * h + y) * w + x] - dens[(zm * h + y) * w + x],
+        ]
+    }
+
+    /// The sign words of sample layer `z`.
+    fn signs_of_layer(&self, z: usize, out: &mut [u64]) {
+        let [w, h, _] = self.size;
+        let words = w.div_ceil(64);
+        for y in 0..h {
+            let row = &self.density[(z * h + y) * w..][..w];
+            signs_of_row(row, self.threshold, &mut out[y * words..][..words]);
+        }
+    }
+
+    /// The vertex on the edge from sample `(x, y, z)` in direction `dir`: position and normal.
+    #[inline(always)]
+    fn vertex(&self, x: usize, y: usize, z: usize, dir: u8) -> ([f32; 3], [f32; 3]) {
+        let (dx, dy, dz) = (
+            usize::from(dir & 1),
+            usize::from(dir >> 1 & 1),
+            usize::from(dir >> 2 & 1),
+        );
+        let (xb, yb, zb) = (x + dx, y + dy, z + dz);
+        let (ha, hb) = (self.at(x, y, z), self.at(xb, yb, zb));
+        let mut t = 0.5;
+        if self.smooth {
+            t = (self.threshold - ha) / (hb - ha);
+            // A sample exactly at T would give t = 0 or 1 and put the vertices of all its edges on
+            // it (zero-area triangles); keeping t inside the edge costs under 0.1 % of a cell.
+            // Only non-finite densities make t NaN.
+            t = if t.is_nan() {
+                0.5
+            } else {
+                t.clamp(T_MIN, 1.0 - T_MIN)
+            };
+        }
+        let n = self.size[0].max(self.size[1]).max(self.size[2]) as f32;
+        let step = [dx as f32 * t, dy as f32 * t, dz as f32 * t];
+        let position = [
+            (x as f32 + step[0]) / n,
+            (y as f32 + step[1]) / n,
+            (z as f32 + step[2]) / n,
+        ];
+        let ga = self.gradient(x, y, z);
+        let gb = self.gradient(xb, yb, zb);
+        let g = [
+            ga[0] * (1.0 - t) + gb[0] * t,
+            ga[1] * (1.0 - t) + gb[1] * t,
+            ga[2] * (1.0 - t) + gb[2] * t,
+        ];
+        let l2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+        let normal = if l2 > 0.0 && l2.is_finite() {
+            let l = libm::sqrtf(l2);
+            [-g[0] / l, -g[1] / l, -g[2] / l]
+        } else {
+            // No usable gradient: along the edge, from its inside end to its outside end.
+            let s = if ha >= self.threshold { 1.0 } else { -1.0 };
+            let l = libm::sqrtf((dx + dy + dz) as f32);
+            [s * dx as f32 / l, s * dy as f32 / l, s * dz as f32 / l]
+        };
+        (position, normal)
+    }
+
+    /// Where the index array of direction `dir` for sample layer `z` starts in `Ids::ids`.
+    fn id_base(&self, dir: u8, z: usize) -> usize {
+        let s = self.scheme;
+        let wh = self.size[0] * self.size[1];
+        if dir & 4 == 0 {
+            let slot = s.in_layer.iter().position(|&d| d == dir).unwrap_or(0);
+            (2 * slot + (z & 1)) * wh
+        } else {
+            let slot = s.cross.iter().position(|&d| d == dir).unwrap_or(0);
+            (2 * s.in_layer.len() + slot) * wh
+        }
+    }
+}
+
+/// What passes 2 and 3 share: the job and the sign words of every layer.
+#[derive(Clone, Copy)]
+struct Pass<'a> {
+    job: &'a Extract<'a>,
+    signs: &'a [u64],
+    layer: usize,
+    slabs: Slabs,
+}
+
+impl Pass<'_> {
+    fn row(&self, z: usize, y: usize) -> &[u64] {
+        let words = self.job.size[0].div_ceil(64);
+        &self.signs[z * self.layer + y * words..][..words]
+    }
+
+    /// Calls `visit(x, y, dir)` for each crossing edge starting in sample layer `z` with a
+    /// direction in `dirs`, in the global vertex order (row, direction, x).
+    #[inline]
+    fn edges(&self, z: usize, dirs: &[u8], mut visit: impl FnMut(usize, usize, u8)) {
+        let [w, h, _] = self.job.size;
+        let words = w.div_ceil(64);
+        for y in 0..h {
+            let near = self.row(z, y);
+            for &dir in dirs {
+                let (dy, dz) = (usize::from(dir >> 1 & 1), usize::from(dir >> 2 & 1));
+                if y + dy >= h {
+                    continue;
+                }
+                let far = self.row(z + dz, y + dy);
+                for i in 0..words {
+                    let mut m = crossings(dir, near, far, i, w);
+                    while m != 0 {
+                        visit(i * 64 + m.trailing_zeros() as usize, y, dir);
+                        m &= m - 1;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The number of crossing edges starting in layer `z` with a direction in `dirs`.
+    fn edge_count(&self, z: usize, dirs: &[u8]) -> usize {
+        let [w, h, _] = self.job.size;
+        let words = w.div_ceil(64);
+        let mut n = 0;
+        for y in 0..h {
+            let near = self.row(z, y);
+            for &dir in dirs {
+                let (dy, dz) = (usize::from(dir >> 1 & 1), usize::from(dir >> 2 & 1));
+                if y + dy < h {
+                    let far = self.row(z + dz, y + dy);
+                    n += (0..words)
+                        .map(|i| crossings(dir, near, far, i, w).count_ones() as usize)
+                        .sum::<usize>();
+                }
+            }
+        }
+        n
+    }
+
+    /// Calls `visit(x, y, case)` for each cell of cell layer `z` that holds surface.
+    #[inline]
+    fn cells(&self, z: usize, mut visit: impl FnMut(usize, usize, usize)) {
+        let [w, h, _] = self.job.size;
+        let words = w.div_ceil(64);
+        for y in 0..h - 1 {
+            let r = [
+                self.row(z, y),
+                self.row(z, y + 1),
+                self.row(z + 1, y),
+                self.row(z + 1, y + 1),
+            ];
+            for i in 0..words {
+                let mut m = mixed(r, i, w);
+                while m != 0 {
+                    let x = i * 64 + m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    visit(x, y, case(r, x));
+                }
+            }
+        }
+    }
+
+    /// Slab `k`'s vertices (those it owns) and triangles.
+    fn count(&self, k: usize) -> (usize, usize) {
+        let s = self.job.scheme;
+        let mut vertices = 0;
+        for z in self.slabs.layers(k) {
+            vertices += self.edge_count(z, s.in_layer);
+            if z + 1 < self.job.size[2] {
+                vertices += self.edge_count(z, s.cross);
+            }
+        }
+        let mut triangles = 0;
+        for z in self.slabs.cells(k) {
+            self.cells(z, |_, _, c| triangles += s.triangles(c).len() / 3);
+        }
+        (vertices, triangles)
+    }
+
+    /// Vertices on the edges from layer `z` in `dirs`, numbered on from `*next`: computed and
+    /// written if the slab owns the layer, only numbered (the owner writes them) otherwise.
+    fn layer_edges(
+        &self,
+        z: usize,
+        dirs: &[u8],
+        write: bool,
+        ids: &mut Ids,
+        out: &mut Out<'_>,
+        next: &mut usize,
+    ) {
+        let job = self.job;
+        let w = job.size[0];
+        self.edges(z, dirs, |x, y, dir| {
+            if write {
+                let (p, n) = job.vertex(x, y, z, dir);
+                out.positions[*next] = p;
+                out.normals[*next] = n;
+            }
+            ids.ids[job.id_base(dir, z) + y * w + x] = out.first.wrapping_add(*next as u32);
+            *next += 1;
+        });
+    }
+
+    /// Pass 3 for slab `k`.
+    fn emit(&self, k: usize, ids: &mut Ids, out: &mut Out<'_>) {
+        let job = self.job;
+        let s = job.scheme;
+        let w = job.size[0];
+        let owned = self.slabs.layers(k);
+        let mut next = 0usize;
+        let mut tri = 0usize;
+        let cells = self.slabs.cells(k);
+        self.layer_edges(cells.start, s.in_layer, true, ids, out, &mut next);
+        for z in cells {
+            self.layer_edges(z, s.cross, true, ids, out, &mut next);
+            self.layer_edges(
+                z + 1,
+                s.in_layer,
+                owned.contains(&(z + 1)),
+                ids,
+                out,
+                &mut next,
+            );
+            // Where each cell edge's index sits, relative to the cell's sample (x, y).
+            let mut edge_at = [0usize; 19];
+            for (slot, e) in edge_at.iter_mut().zip(s.edges) {
+                let c = usize::from(e.corner);
+                *slot = job.id_base(e.dir, z + (c >> 2 & 1)) + (c >> 1 & 1) * w + (c & 1);
+            }
+            self.cells(z, |x, y, c| {
+                let cell = y * w + x;
+                for &e in s.triangles(c) {
+                    out.indices[tri] = ids.ids[edge_at[usize::from(e)] + cell];
+                    tri += 1;
+                }
+            });
+        }
+    }
+}

@@ -1,0 +1,200 @@
+//! Slabs, and welding across them (G5): how the volume is cut for threads, and why the cut leaves
+//! no trace in the mesh.
+//!
+//! The volume's cell layers are cut into slabs of [`SLAB`] layers (a fixed height: the cut
+//! depends only on the data). Vertices are numbered in one global order — sample layer by sample
+//! layer, within a layer first the edges lying in it, then the edges going up to the next layer,
+//! each group row by row, direction by direction, x ascending — and slab `k` *owns* the vertices
+//! of its sample layers, a contiguous run of that order. A first pass counts each slab's vertices
+//! and triangles (popcounts of crossing words and table lookups), so each slab knows where its
+//! run starts and writes its vertices and triangles straight into the one output buffer: nothing
+//! is copied, nothing reallocated.
+//!
+//! A slab's top cells also use the in-layer vertices of the next slab's first sample layer. The
+//! slab does not compute them; it *numbers* them — walks that layer's crossings in the same order
+//! the owner will, counting on from the end of its own run, which is exactly where the owner's
+//! run starts. So both slabs refer to one vertex by one index: the weld across the cut is a
+//! shared numbering, no lookup and no comparison of positions. The mesh is therefore the very
+//! mesh of one slab over the whole volume, on any number of threads (and for any slab height).
+
+use alloc::vec::Vec;
+use core::ops::Range;
+
+use crate::exec::{ExecError, ExecErrorKind};
+use crate::par::Par;
+
+/// Cell layers per slab. Larger slabs cost fewer numbered-twice layers; smaller ones balance
+/// threads better on small volumes.
+pub const SLAB: usize = 16;
+
+/// The slabs of a volume `d` samples deep (`d ≥ 2`).
+#[derive(Clone, Copy, Debug)]
+pub struct Slabs {
+    depth: usize,
+    pub count: usize,
+}
+
+impl Slabs {
+    pub fn new(depth: usize) -> Self {
+        Slabs {
+            depth,
+            count: depth.saturating_sub(1).div_ceil(SLAB).max(1),
+        }
+    }
+
+    /// The cell layers of slab `k` (cell `z` spans sample layers `z` and `z + 1`).
+    pub fn cells(&self, k: usize) -> Range<usize> {
+        k * SLAB..((k + 1) * SLAB).min(self.depth - 1)
+    }
+
+    /// The sample layers slab `k` owns: its cells' lower layers, and the top layer for the last.
+    pub fn layers(&self, k: usize) -> Range<usize> {
+        let end = if k + 1 == self.count {
+            self.depth
+        } else {
+            (k + 1) * SLAB
+        };
+        k * SLAB..end
+    }
+}
+
+fn cancelled() -> ExecError {
+    ExecError {
+        offset: 0,
+        kind: ExecErrorKind::Cancelled,
+    }
+}
+
+/// Runs `f(scratch, k, &mut items[k])` for every item, in parallel over contiguous runs of items,
+/// each thread with its own scratch from `init`. Stops at the first error (in item order).
+pub fn par_each<T, S, I, F>(par: &Par<'_>, items: &mut [T], init: I, f: F) -> Result<(), ExecError>
+where
+    T: Send,
+    I: Fn() -> Result<S, ExecError> + Sync,
+    F: Fn(&mut S, usize, &mut T) -> Result<(), ExecError> + Sync,
+{
+    let run = |first: usize, run: &mut [T]| -> Result<(), ExecError> {
+        let mut scratch = init()?;
+        for (j, item) in run.iter_mut().enumerate() {
+            if par.is_cancelled() {
+                return Err(cancelled());
+            }
+            f(&mut scratch, first + j, item)?;
+        }
+        Ok(())
+    };
+    let threads = par.threads.clamp(1, items.len().max(1));
+    if threads == 1 {
+        return run(0, items);
+    }
+    spawn(threads, items, &run)
+}
+
+#[cfg(feature = "std")]
+fn spawn<T, R>(threads: usize, items: &mut [T], run: &R) -> Result<(), ExecError>
+where
+    T: Send,
+    R: Fn(usize, &mut [T]) -> Result<(), ExecError> + Sync,
+{
+    let per = items.len().div_ceil(threads);
+    std::thread::scope(|s| {
+        let handles: Vec<_> = items
+            .chunks_mut(per)
+            .enumerate()
+            .map(|(t, chunk)| s.spawn(move || run(t * per, chunk)))
+            .collect();
+        let mut result = Ok(());
+        for h in handles {
+            // A panicking worker is a bug in the runtime, not bad input: propagate it.
+            let r = h.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
+            if result.is_ok() {
+                result = r;
+            }
+        }
+        result
+    })
+}
+
+#[cfg(not(feature = "std"))]
+fn spawn<T, R>(_threads: usize, items: &mut [T], run: &R) -> Result<(), ExecError>
+where
+    T: Send,
+    R: Fn(usize, &mut [T]) -> Result<(), ExecError> + Sync,
+{
+    run(0, items)
+}
+
+/// Splits `buf` into consecutive pieces of the given lengths.
+pub fn split_by<'a, T>(
+    mut buf: &'a mut [T],
+    lens: &[usize],
+) -> Result<Vec<&'a mut [T]>, ExecError> {
+    let mut parts = Vec::new();
+    parts
+        .try_reserve_exact(lens.len())
+        .map_err(|_| super::super::def::oom())?;
+    for &n in lens {
+        let whole = core::mem::take(&mut buf);
+        let n = n.min(whole.len());
+        let (head, rest) = whole.split_at_mut(n);
+        parts.push(head);
+        buf = rest;
+    }
+    Ok(parts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use alloc::vec;
+
+    #[test]
+    fn slabs_cover_every_cell_and_layer_once() {
+        for depth in [2, 3, 16, 17, 18, 33, 100] {
+            let s = Slabs::new(depth);
+            let (mut cells, mut layers) = (0, 0);
+            for k in 0..s.count {
+                assert_eq!(s.cells(k).start, cells, "depth {depth} slab {k}");
+                assert_eq!(s.layers(k).start, layers);
+                assert!(!s.cells(k).is_empty());
+                cells = s.cells(k).end;
+                layers = s.layers(k).end;
+            }
+            assert_eq!((cells, layers), (depth - 1, depth), "depth {depth}");
+        }
+    }
+
+    #[test]
+    fn items_are_visited_once_in_order_on_any_thread_count() {
+        for threads in [1, 2, 3, 8] {
+            let mut items = vec![0usize; 7];
+            let par = Par {
+                threads,
+                cancel: None,
+            };
+            par_each(
+                &par,
+                &mut items,
+                || Ok(0),
+                |seen, k, item| {
+                    *seen += 1;
+                    *item = k + 100 * usize::from(*seen > 0);
+                    Ok(())
+                },
+            )
+            .unwrap();
+            assert_eq!(items, (100..107).collect::<Vec<_>>());
+        }
+    }
+
+    #[test]
+    fn split_by_lengths() {
+        let mut buf = [1, 2, 3, 4, 5, 6];
+        let parts = split_by(&mut buf, &[2, 0, 3, 1]).unwrap();
+        assert_eq!(
+            parts.iter().map(|p| p.len()).collect::<Vec<_>>(),
+            [2, 0, 3, 1]
+        );
+        assert_eq!(parts[2], [3, 4, 5]);
+    }
+}
