@@ -290,7 +290,12 @@ mod tests {
         for case in 1..255 {
             assert!(!MC.triangles(case).is_empty(), "case {case:#010b}");
         }
-        assert!(MC.max_triangles <= 5, "max {}", MC.max_triangles);
+        // As for the classic table: at most five triangles per cell (820 over all 256 cases).
+        assert_eq!(MC.max_triangles, 5);
+        assert_eq!(
+            (0..256).map(|c| MC.triangles(c).len() / 3).sum::<usize>(),
+            820
+        );
     }
 
     /// Crack-freeness, case by case: for two cells sharing a face (the one's side 1 is the other's

@@ -196,7 +196,7 @@ mod tests {
     fn the_table_has_the_expected_shape() {
         assert!(MT.triangles(0).is_empty() && MT.triangles(255).is_empty());
         // At most two triangles per tetrahedron.
-        assert!(MT.max_triangles <= 12);
+        assert_eq!(MT.max_triangles, 12);
         for case in 0..256 {
             for &e in MT.triangles(case) {
                 assert!(
