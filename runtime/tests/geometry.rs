@@ -297,6 +297,50 @@ fn meshes_of_closed_volumes_are_watertight() {
     }
 }
 
+/// Small random volumes with values exactly at the threshold, ringed by empty samples so they are
+/// closed: always watertight, never a degenerate triangle; and NaN or infinite densities never
+/// panic or leak into positions.
+#[test]
+fn random_volumes_with_exact_threshold_hits_stay_watertight() {
+    let mut rng = grotto_runtime::rng::Lcg::new(11);
+    for round in 0..120 {
+        let size = [0, 1, 2].map(|_| 3 + (rng.next_u32() % 8));
+        let levels = [0.0, 0.5, 0.5, 1.0, 0.25];
+        let values: Vec<f32> = (0..size[0] * size[1] * size[2])
+            .map(|_| levels[(rng.next_u32() % 5) as usize])
+            .collect();
+        let f = volume(size, |x, y, z| {
+            let border = [x, y, z]
+                .iter()
+                .zip(size)
+                .any(|(v, n)| *v == 0.0 || *v == (n - 1) as f32);
+            let i = ((z as u32 * size[1] + y as u32) * size[0] + x as u32) as usize;
+            if border { 0.0 } else { values[i] }
+        });
+        for name in SURFACES {
+            for smooth in [true, false] {
+                let m = surface_with(name, &f, 0.5, smooth, GRADIENT, 2).unwrap();
+                if m.triangle_count() > 0 {
+                    assert_watertight(&m, &format!("{name} round {round} {size:?}"));
+                }
+            }
+        }
+        let wild = volume(size, |x, y, z| match (x as u32 + y as u32 + z as u32) % 4 {
+            0 => f32::NAN,
+            1 => f32::INFINITY,
+            2 => 0.7,
+            _ => 0.1,
+        });
+        for name in SURFACES {
+            for mode in [FACE, AVERAGE, AREA, GRADIENT] {
+                let m = surface_with(name, &wild, 0.5, true, mode, 1).unwrap();
+                let finite = |l: &[[f32; 3]]| l.iter().flatten().all(|v| v.is_finite());
+                assert!(finite(&m.positions) && finite(&m.normals), "{name} {mode}");
+            }
+        }
+    }
+}
+
 #[test]
 fn euler_characteristics_match_the_topology() {
     for name in SURFACES {

@@ -26,9 +26,9 @@
 //! visited. Edge crossings are found the same way (XOR of shifted sign words). A row without
 //! surface costs a few word operations per 64 cells.
 //!
-//! **Passes.** (1) The sign words of every layer. (2) Per slab (see `weld.rs`), its vertex and
+//! **Passes.** (1) Per slab (see `weld.rs`), the sign words of its layers and its vertex and
 //! triangle counts — popcounts and table lookups — so the output is allocated once at its exact
-//! size and a mesh over its bound stops before anything is built. (3) Per slab, vertices and
+//! size and a mesh over its bound stops before anything is built. (2) Per slab, vertices and
 //! triangles written straight into their places. Each pass runs its slabs on any number of
 //! threads; the result does not depend on how many.
 //!
@@ -85,42 +85,63 @@ pub fn extract(job: &Extract<'_>, par: &Par<'_>) -> Result<Mesh, ExecError> {
     let slabs = Slabs::new(d);
     let layer = h * w.div_ceil(64);
 
-    // Pass 1: sign words, each slab its own layers.
+    // Pass 1: each slab's sign words and its counts. A slab's top cells also need the first
+    // layer of the slab above, which that slab writes; this one computes it again on the side
+    // (one layer in SLAB) rather than waiting for it.
     let mut signs: Vec<u64> = zeroed(d * layer)?;
     let lens: Vec<usize> = (0..slabs.count)
         .map(|k| slabs.layers(k).len() * layer)
         .collect();
-    let mut parts = split_by(&mut signs, &lens)?;
+    let mut items: Vec<(&mut [u64], (usize, usize))> = Vec::new();
+    items.try_reserve_exact(slabs.count).map_err(|_| oom())?;
+    items.extend(
+        split_by(&mut signs, &lens)?
+            .into_iter()
+            .map(|p| (p, (0, 0))),
+    );
     par_each(
         par,
-        &mut parts,
-        || Ok(()),
-        |_, k, part| {
-            for (j, z) in slabs.layers(k).enumerate() {
+        &mut items,
+        || zeroed::<u64>(layer),
+        |extra, k, (part, count)| {
+            let own = slabs.layers(k);
+            for (j, z) in own.clone().enumerate() {
                 job.signs_of_layer(z, &mut part[j * layer..][..layer]);
             }
+            let mut top = slabs.cells(k).end;
+            if own.contains(&top) {
+                top = usize::MAX;
+            } else {
+                job.signs_of_layer(top, extra);
+            }
+            let signs = Signs {
+                own: part,
+                first: own.start,
+                extra,
+                extra_z: top,
+                layer,
+                words: w.div_ceil(64),
+            };
+            *count = Pass { job, signs, slabs }.count(k);
             Ok(())
         },
     )?;
-    drop(parts);
+    let counts: Vec<(usize, usize)> = items.iter().map(|i| i.1).collect();
+    drop(items);
     let pass = Pass {
         job,
-        signs: &signs,
-        layer,
+        signs: Signs {
+            own: &signs,
+            first: 0,
+            extra: &[],
+            extra_z: usize::MAX,
+            layer,
+            words: w.div_ceil(64),
+        },
         slabs,
     };
 
-    // Pass 2: counts, then the output at its exact size.
-    let mut counts: Vec<(usize, usize)> = zeroed(slabs.count)?;
-    par_each(
-        par,
-        &mut counts,
-        || Ok(()),
-        |_, k, c| {
-            *c = pass.count(k);
-            Ok(())
-        },
-    )?;
+    // The output at its exact size.
     let vertices: usize = counts.iter().map(|c| c.0).sum();
     let triangles: usize = counts.iter().map(|c| c.1).sum();
     if triangles > job.max_triangles as usize || vertices > job.max_vertices as usize {
@@ -136,7 +157,7 @@ pub fn extract(job: &Extract<'_>, par: &Par<'_>) -> Result<Mesh, ExecError> {
         indices: zeroed(3 * triangles)?,
     };
 
-    // Pass 3: every slab writes its run.
+    // Pass 2: every slab writes its run.
     let vlens: Vec<usize> = counts.iter().map(|c| c.0).collect();
     let ilens: Vec<usize> = counts.iter().map(|c| 3 * c.1).collect();
     let positions = split_by(&mut mesh.positions, &vlens)?;
@@ -308,19 +329,34 @@ impl Extract<'_> {
     }
 }
 
-/// What passes 2 and 3 share: the job and the sign words of every layer.
+/// Sign words of a run of layers from `first` on, and of one more layer `extra_z` kept apart.
+#[derive(Clone, Copy)]
+struct Signs<'a> {
+    own: &'a [u64],
+    first: usize,
+    extra: &'a [u64],
+    extra_z: usize,
+    layer: usize,
+    words: usize,
+}
+
+/// What passes 1 and 2 share: the job, sign words, the slabs.
 #[derive(Clone, Copy)]
 struct Pass<'a> {
     job: &'a Extract<'a>,
-    signs: &'a [u64],
-    layer: usize,
+    signs: Signs<'a>,
     slabs: Slabs,
 }
 
 impl Pass<'_> {
+    #[inline]
     fn row(&self, z: usize, y: usize) -> &[u64] {
-        let words = self.job.size[0].div_ceil(64);
-        &self.signs[z * self.layer + y * words..][..words]
+        let s = &self.signs;
+        if z == s.extra_z {
+            &s.extra[y * s.words..][..s.words]
+        } else {
+            &s.own[(z - s.first) * s.layer + y * s.words..][..s.words]
+        }
     }
 
     /// Calls `visit(x, y, dir)` for each crossing edge starting in sample layer `z` with a
@@ -432,7 +468,7 @@ impl Pass<'_> {
         });
     }
 
-    /// Pass 3 for slab `k`.
+    /// Pass 2 for slab `k`.
     fn emit(&self, k: usize, ids: &mut Ids, out: &mut Out<'_>) {
         let job = self.job;
         let s = job.scheme;
