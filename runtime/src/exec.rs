@@ -322,6 +322,7 @@ impl Executor {
                                 pool: &self.pool,
                             };
                             let value = (def.run)(&mut ctx).map_err(at)?;
+                            // A mesh's inferred type is a bound its value must fit.
                             debug_assert!(
                                 out.admits(&value.value_type()),
                                 "{} returned another type than it inferred",
