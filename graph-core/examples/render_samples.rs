@@ -34,6 +34,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .unwrap_or_default();
         for o in &g.outputs {
             let v = evaluator.evaluate(&g, o.node, None, None, &mut |_, _| {})?;
+            if let Some(m) = v.value.mesh() {
+                println!(
+                    "{stem}/{}: mesh of {} triangles, {} vertices",
+                    o.name,
+                    m.triangle_count(),
+                    m.vertex_count()
+                );
+                continue;
+            }
             let file = out.join(format!("{stem}_{}.png", o.name));
             write_png(&file, &v.value)?;
             println!("{}", file.display());

@@ -315,7 +315,9 @@ mod random_graphs {
         let field_ops: Vec<&str> = registry()
             .operators
             .iter()
+            // 2D texture operators (volume operators refuse 2D fields).
             .filter(|o| o.output == Kind::Field && o.inputs.iter().all(|i| i.kind == Kind::Field))
+            .filter(|o| o.category != grotto_runtime::ops::Category::Geometry)
             .map(|o| o.name)
             .collect();
         let mut g = Graph::new();
