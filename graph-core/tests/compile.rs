@@ -57,6 +57,28 @@ fn compile_decompile_compile_is_identical_for_every_operator() {
     }
 }
 
+/// Every golden program of the runtime (`runtime/tests/goldens/programs.bin`: length-prefixed
+/// name and bytes) decompiles to a graph that compiles back to the same bytes.
+#[test]
+fn compile_decompile_is_the_identity_on_every_runtime_golden() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../runtime/tests/goldens/programs.bin");
+    let packed = std::fs::read(path).unwrap();
+    let next = |at: &mut usize| {
+        let len = u32::from_le_bytes(packed[*at..*at + 4].try_into().unwrap()) as usize;
+        *at += 4 + len;
+        packed[*at - len..*at].to_vec()
+    };
+    let (mut at, mut count) = (0, 0);
+    while at < packed.len() {
+        let name = String::from_utf8(next(&mut at)).unwrap();
+        let bytes = next(&mut at);
+        let graph = decompile(&bytes).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(compile(&graph).unwrap_or_else(|e| panic!("{name}: {e}")).bytes, bytes, "{name}");
+        count += 1;
+    }
+    assert!(count >= OPS.len(), "only {count} golden programs");
+}
+
 /// A DAG with sharing, several outputs, a node used twice by one consumer, and two sizes.
 fn shared_graph() -> (Graph, [NodeId; 6]) {
     let mut g = Graph::new();

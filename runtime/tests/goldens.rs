@@ -61,10 +61,22 @@ fn every_operator_matches_its_golden() {
             ));
         }
     }
+    // The programs themselves, for graph-core's decompile → compile round trip.
+    let mut packed = Vec::new();
+    for g in goldens() {
+        for part in [g.name.as_bytes(), &g.bytes[..]] {
+            packed.extend_from_slice(&(part.len() as u32).to_le_bytes());
+            packed.extend_from_slice(part);
+        }
+    }
     if update {
         std::fs::write(goldens_dir().join("hashes.txt"), hashes).unwrap();
         std::fs::write(goldens_dir().join("programs.txt"), programs).unwrap();
+        std::fs::write(goldens_dir().join("programs.bin"), packed).unwrap();
         return;
+    }
+    if std::fs::read(goldens_dir().join("programs.bin")).unwrap_or_default() != packed {
+        failures.push("programs.bin (the golden programs) differs; regenerate with UPDATE_SNAPSHOTS=1".into());
     }
     let on_disk = std::fs::read_to_string(goldens_dir().join("programs.txt")).unwrap_or_default();
     if on_disk != programs {
