@@ -61,7 +61,10 @@ fn compile_decompile_compile_is_identical_for_every_operator() {
 /// name and bytes) decompiles to a graph that compiles back to the same bytes.
 #[test]
 fn compile_decompile_is_the_identity_on_every_runtime_golden() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../runtime/tests/goldens/programs.bin");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../runtime/tests/goldens/programs.bin"
+    );
     let packed = std::fs::read(path).unwrap();
     let next = |at: &mut usize| {
         let len = u32::from_le_bytes(packed[*at..*at + 4].try_into().unwrap()) as usize;
@@ -73,7 +76,13 @@ fn compile_decompile_is_the_identity_on_every_runtime_golden() {
         let name = String::from_utf8(next(&mut at)).unwrap();
         let bytes = next(&mut at);
         let graph = decompile(&bytes).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert_eq!(compile(&graph).unwrap_or_else(|e| panic!("{name}: {e}")).bytes, bytes, "{name}");
+        assert_eq!(
+            compile(&graph)
+                .unwrap_or_else(|e| panic!("{name}: {e}"))
+                .bytes,
+            bytes,
+            "{name}"
+        );
         count += 1;
     }
     assert!(count >= OPS.len(), "only {count} golden programs");

@@ -76,7 +76,9 @@ fn every_operator_matches_its_golden() {
         return;
     }
     if std::fs::read(goldens_dir().join("programs.bin")).unwrap_or_default() != packed {
-        failures.push("programs.bin (the golden programs) differs; regenerate with UPDATE_SNAPSHOTS=1".into());
+        failures.push(
+            "programs.bin (the golden programs) differs; regenerate with UPDATE_SNAPSHOTS=1".into(),
+        );
     }
     let on_disk = std::fs::read_to_string(goldens_dir().join("programs.txt")).unwrap_or_default();
     if on_disk != programs {

@@ -346,12 +346,21 @@ impl CloudLayer {
     }
 }
 
+/// The clouds' noise: [`super::perlin_point`] in the argument order `opacity_with` takes.
+pub(crate) fn cloud_fbm(
+    seed: u32,
+    octaves: u32,
+    persistence: f32,
+    pos: [f32; 3],
+    period: u32,
+) -> f32 {
+    super::perlin_point(seed, period, octaves, persistence, pos)
+}
+
 impl SkyElement for CloudLayer {
     fn colour(&self, u: [f32; 3]) -> [f32; 4] {
         let c = self.colour;
-        let a = self.opacity_with(u, |seed, octaves, persistence, pos, period| {
-            super::perlin_point(seed, period, octaves, persistence, pos)
-        });
+        let a = self.opacity_with(u, cloud_fbm);
         [c[0], c[1], c[2], c[3] * a]
     }
 }

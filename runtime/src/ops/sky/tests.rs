@@ -422,60 +422,6 @@ fn ruling_out_far_directions_does_not_change_the_sun() {
 
 // --- Clouds -------------------------------------------------------------------------------------
 
-/// Test-only stand-in for `perlin_point` (another branch implements it): classic 3D gradient noise
-/// summed over octaves, lattice period `period·2^o` at octave `o`, amplitude `persistence^o`.
-pub(super) fn standin_fbm(
-    seed: u32,
-    octaves: u32,
-    persistence: f32,
-    pos: [f32; 3],
-    period: u32,
-) -> f32 {
-    const G: [[f32; 3]; 12] = [
-        [1.0, 1.0, 0.0],
-        [-1.0, 1.0, 0.0],
-        [1.0, -1.0, 0.0],
-        [-1.0, -1.0, 0.0],
-        [1.0, 0.0, 1.0],
-        [-1.0, 0.0, 1.0],
-        [1.0, 0.0, -1.0],
-        [-1.0, 0.0, -1.0],
-        [0.0, 1.0, 1.0],
-        [0.0, -1.0, 1.0],
-        [0.0, 1.0, -1.0],
-        [0.0, -1.0, -1.0],
-    ];
-    let fade = |t: f32| t * t * t * (t * (t * 6.0 - 15.0) + 10.0);
-    let (mut sum, mut amp) = (0.0, 1.0);
-    for o in 0..octaves {
-        let scale = (1u32 << o) as f32;
-        let per = period << o;
-        let p = pos.map(|v| v * scale);
-        let cell = p.map(libm::floorf);
-        let f = [p[0] - cell[0], p[1] - cell[1], p[2] - cell[2]];
-        let c = cell.map(|v| (v as i64).rem_euclid(per as i64) as u32);
-        let mut n = 0.0;
-        for corner in 0..8u32 {
-            let (dx, dy, dz) = (corner & 1, corner >> 1 & 1, corner >> 2 & 1);
-            let h = crate::rng::hash3(
-                seed.wrapping_add(o * 977),
-                (c[0] + dx) % per,
-                (c[1] + dy) % per,
-                (c[2] + dz) % per,
-            );
-            let g = G[(h % 12) as usize];
-            let r = [f[0] - dx as f32, f[1] - dy as f32, f[2] - dz as f32];
-            let w = [dx, dy, dz].iter().zip(f).fold(1.0, |w, (&d, t)| {
-                w * if d == 1 { fade(t) } else { 1.0 - fade(t) }
-            });
-            n += w * dot(g, r);
-        }
-        sum += amp * n;
-        amp *= persistence;
-    }
-    sum
-}
-
 fn default_layer() -> CloudLayer {
     CloudLayer::from_params(&default_lanes(op("clouds")))
 }
@@ -489,9 +435,9 @@ fn coverage_0_is_a_clear_sky_and_coverage_1_an_overcast_one() {
             for x in 0..n {
                 let u = texel_direction(face, x, y, n);
                 layer.coverage = 0.0;
-                assert_eq!(layer.opacity_with(u, standin_fbm), 0.0);
+                assert_eq!(layer.opacity_with(u, super::cloud_fbm), 0.0);
                 layer.coverage = 1.0;
-                let a = layer.opacity_with(u, standin_fbm);
+                let a = layer.opacity_with(u, super::cloud_fbm);
                 if u[1] >= layer.fade {
                     assert_eq!(a, 1.0);
                 }
@@ -513,7 +459,7 @@ fn clouds_fade_out_toward_the_horizon() {
         let u = azimuth_elevation(0.3, e);
         let f = (u[1] / layer.fade).clamp(0.0, 1.0);
         let expected = f * f * (3.0 - 2.0 * f);
-        let a = layer.opacity_with(u, standin_fbm);
+        let a = layer.opacity_with(u, super::cloud_fbm);
         assert!((a - expected).abs() < 1e-5, "{e}: {a} vs {expected}");
     }
 }
@@ -528,7 +474,7 @@ fn more_coverage_covers_more_sky() {
         let mut sum = 0.0;
         for y in 0..n {
             for x in 0..n {
-                sum += layer.opacity_with(texel_direction(POS_Y, x, y, n), standin_fbm);
+                sum += layer.opacity_with(texel_direction(POS_Y, x, y, n), super::cloud_fbm);
             }
         }
         assert!(sum > last, "coverage {c}: {sum} <= {last}");
@@ -701,7 +647,12 @@ fn one_two_and_three_threads_give_the_same_bits() {
     impl SkyElement for Standin {
         fn colour(&self, u: [f32; 3]) -> [f32; 4] {
             let c = self.0.colour;
-            [c[0], c[1], c[2], c[3] * self.0.opacity_with(u, standin_fbm)]
+            [
+                c[0],
+                c[1],
+                c[2],
+                c[3] * self.0.opacity_with(u, super::cloud_fbm),
+            ]
         }
     }
     let layer = Standin(default_layer());

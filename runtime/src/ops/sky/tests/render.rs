@@ -10,7 +10,12 @@ struct Standin(CloudLayer);
 impl SkyElement for Standin {
     fn colour(&self, u: [f32; 3]) -> [f32; 4] {
         let c = self.0.colour;
-        [c[0], c[1], c[2], c[3] * self.0.opacity_with(u, standin_fbm)]
+        [
+            c[0],
+            c[1],
+            c[2],
+            c[3] * self.0.opacity_with(u, super::super::cloud_fbm),
+        ]
     }
 }
 
