@@ -435,9 +435,9 @@ fn coverage_0_is_a_clear_sky_and_coverage_1_an_overcast_one() {
             for x in 0..n {
                 let u = texel_direction(face, x, y, n);
                 layer.coverage = 0.0;
-                assert_eq!(layer.opacity_with(u, super::cloud_fbm), 0.0);
+                assert_eq!(layer.opacity_with(u, cloud_fbm), 0.0);
                 layer.coverage = 1.0;
-                let a = layer.opacity_with(u, super::cloud_fbm);
+                let a = layer.opacity_with(u, cloud_fbm);
                 if u[1] >= layer.fade {
                     assert_eq!(a, 1.0);
                 }
@@ -459,7 +459,7 @@ fn clouds_fade_out_toward_the_horizon() {
         let u = azimuth_elevation(0.3, e);
         let f = (u[1] / layer.fade).clamp(0.0, 1.0);
         let expected = f * f * (3.0 - 2.0 * f);
-        let a = layer.opacity_with(u, super::cloud_fbm);
+        let a = layer.opacity_with(u, cloud_fbm);
         assert!((a - expected).abs() < 1e-5, "{e}: {a} vs {expected}");
     }
 }
@@ -474,7 +474,7 @@ fn more_coverage_covers_more_sky() {
         let mut sum = 0.0;
         for y in 0..n {
             for x in 0..n {
-                sum += layer.opacity_with(texel_direction(POS_Y, x, y, n), super::cloud_fbm);
+                sum += layer.opacity_with(texel_direction(POS_Y, x, y, n), cloud_fbm);
             }
         }
         assert!(sum > last, "coverage {c}: {sum} <= {last}");
@@ -651,7 +651,7 @@ fn one_two_and_three_threads_give_the_same_bits() {
                 c[0],
                 c[1],
                 c[2],
-                c[3] * self.0.opacity_with(u, super::cloud_fbm),
+                c[3] * self.0.opacity_with(u, cloud_fbm),
             ]
         }
     }
