@@ -14,7 +14,7 @@ impl SkyElement for Standin {
             c[0],
             c[1],
             c[2],
-            c[3] * self.0.opacity_with(u, super::super::cloud_fbm),
+            c[3] * self.0.opacity_with(u, cloud_fbm),
         ]
     }
 }
