@@ -280,13 +280,22 @@ pub fn perlin_point(seed: u32, period: u32, octaves: u32, persistence: f32, pos:
             frac[axis] = q - f;
         }
         let s = octave_seed(seed, o);
+        // `hash3(s, x, y, z) = mix(x + mix(y + mix(z + mix(s))))`: the inner levels are shared by
+        // corners, so compute each once (the same values, 14 mixes instead of 32).
+        let hs = mix32(s);
+        let hz = cells[2].map(|z| mix32(z.wrapping_add(hs)));
         let mut g = [[0.0f32; 3]; 8];
         for (corner, g) in g.iter_mut().enumerate() {
-            let h = hash3(
-                s,
-                cells[0][corner & 1],
-                cells[1][corner >> 1 & 1],
-                cells[2][corner >> 2 & 1],
+            let hyz = mix32(cells[1][corner >> 1 & 1].wrapping_add(hz[corner >> 2 & 1]));
+            let h = mix32(cells[0][corner & 1].wrapping_add(hyz));
+            debug_assert_eq!(
+                h,
+                hash3(
+                    s,
+                    cells[0][corner & 1],
+                    cells[1][corner >> 1 & 1],
+                    cells[2][corner >> 2 & 1]
+                )
             );
             *g = gradient::<3>(h);
         }

@@ -647,12 +647,7 @@ fn one_two_and_three_threads_give_the_same_bits() {
     impl SkyElement for Standin {
         fn colour(&self, u: [f32; 3]) -> [f32; 4] {
             let c = self.0.colour;
-            [
-                c[0],
-                c[1],
-                c[2],
-                c[3] * self.0.opacity_with(u, cloud_fbm),
-            ]
+            [c[0], c[1], c[2], c[3] * self.0.opacity_with(u, cloud_fbm)]
         }
     }
     let layer = Standin(default_layer());

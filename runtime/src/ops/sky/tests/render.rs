@@ -10,12 +10,7 @@ struct Standin(CloudLayer);
 impl SkyElement for Standin {
     fn colour(&self, u: [f32; 3]) -> [f32; 4] {
         let c = self.0.colour;
-        [
-            c[0],
-            c[1],
-            c[2],
-            c[3] * self.0.opacity_with(u, cloud_fbm),
-        ]
+        [c[0], c[1], c[2], c[3] * self.0.opacity_with(u, cloud_fbm)]
     }
 }
 
