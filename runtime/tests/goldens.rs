@@ -107,8 +107,10 @@ fn every_operator_has_a_golden_on_disk() {
             "no golden hash for {}",
             g.name
         );
+        // Meshes have no picture; their hash is their golden.
+        let has_picture = to_rgba8(&run(&g.bytes, 1)[0]).is_some();
         assert!(
-            goldens_dir().join(format!("{}.png", g.name)).exists(),
+            !has_picture || goldens_dir().join(format!("{}.png", g.name)).exists(),
             "no golden picture for {}",
             g.name
         );

@@ -1,17 +1,45 @@
-//! Convolutions with wrap (T2): box blur, edge detection, general kernels.
+//! Convolutions with wrap (T2, thesis §3.5.2): box blur, edge detection, general kernels.
+//!
+//! Every index wraps, so a filtered texture still tiles. Channel rule: the box blur averages every
+//! channel (alpha too: a blurred mask is what a soft shape wants); edge detection and general
+//! kernels work on every channel of 1–3-channel fields and on the colour channels of RGBA, whose
+//! alpha they keep (a Laplacian or Sobel of coverage would make the image transparent).
+//!
+//! Derivatives (edges here, normal maps in `warp.rs`) are taken with respect to the normalised
+//! coordinates `u = x/w` (and `v = y/h`, `s = z/d`), so a 256² preview and a 1024² final of the same
+//! smooth input give the same result; [`SLOPE_UNIT`] scales them so strength 1 suits typical noise.
+//! A hard one-sample step is the exception: its derivative grows with the resolution (blur it first
+//! to give it a width relative to the texture). Per-pixel derivatives were rejected because then
+//! every smooth input would come out four times darker at 1024² than in a 256² preview.
+
+mod blur;
+#[cfg(target_arch = "x86_64")]
+mod blur_sse2;
+
+pub use blur::{blur_radii, box_blur, box_blur_axis, box_blur_reference, run_length};
 
 use crate::exec::ExecError;
-use crate::field::Value;
+use crate::field::{Field, Shape, Value};
 
 use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError};
+
+/// What a derivative with respect to a normalised coordinate is multiplied by before `strength`:
+/// 1/16, so a height range of 1 reads as a relief of 1/16 of the texture's size.
+pub const SLOPE_UNIT: f32 = 0.0625;
 
 pub fn infer_blur(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
     let t = ctx.input(0)?;
     let mut p = Params::new(ctx.params);
     let (_radius, passes) = (p.f32(), p.u32());
     let mut inferred = Inferred::new(t, 4 * u64::from(passes) * u64::from(t.shape.dims));
-    // One temporary field for the separable passes.
-    inferred.scratch_bytes = t.shape.bytes().ok_or(TypeError::Overflow)?;
+    // One temporary field for the separable passes, and the x pass's column buffer (at most
+    // 2w + 5 columns of eight rows) for one thread.
+    let line = (2 * u64::from(t.shape.width()) + 5) * 32;
+    inferred.scratch_bytes = t
+        .shape
+        .bytes()
+        .and_then(|b| b.checked_add(line))
+        .ok_or(TypeError::Overflow)?;
     Ok(inferred)
 }
 
@@ -31,20 +59,144 @@ pub fn infer_convolve(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
     Ok(Inferred::new(t, u64::from(taps).pow(u32::from(dims))))
 }
 
-/// PLACEHOLDER
+/// Box blur (T2): `passes` times, every axis `k` of `n_k > 1` samples is replaced by the mean of
+/// the `2r_k + 1` samples around each sample, `r_k = min(round(radius·n_k), ⌊(n_k − 1)/2⌋)`, with
+/// wrap; every channel. The exact arithmetic (running sums restarted every `max(64, 2r + 1)`
+/// samples) is in the docs of `blur.rs`.
 pub fn run_blur(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
-    let f = ctx.take_field(0)?;
-    Ok(ctx.wrap(f))
+    let mut p = Params::new(ctx.params);
+    let (radius, passes) = (p.f32(), p.u32());
+    let src = ctx.take_field(0)?;
+    let out = box_blur(src, radius, passes, ctx.par)?;
+    Ok(ctx.wrap(out))
 }
 
-/// PLACEHOLDER
+/// Edge detection (T2): `strength · SLOPE_UNIT · |∇v|` per channel (alpha of RGBA kept), with the
+/// gradient taken with respect to the normalised coordinates and wrap. 2D: Sobel,
+/// `∂v/∂u = w/8 · Σ_{dy} c_dy·(v[x+1, y+dy] − v[x−1, y+dy])` with `c = (1, 2, 1)`, likewise `∂v/∂v`;
+/// 1D and 3D: central differences `n/2 · (v[i+1] − v[i−1])` along each axis (eq. 3.6).
 pub fn run_edges(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
-    let f = ctx.take_field(0)?;
-    Ok(ctx.wrap(f))
+    let strength = Params::new(ctx.params).f32();
+    let src = ctx.field(0);
+    let shape = src.shape();
+    let mut out = ctx.alloc_out()?;
+    let row_len = shape.row_len();
+    let scale = strength * SLOPE_UNIT;
+    let [w, h, d] = shape.size.map(|s| s as f32);
+    ctx.par.rows(out.data_mut(), row_len, |row, o| {
+        let rows = neighbour_rows(src, row);
+        if shape.dims == 2 {
+            sobel_row(o, rows, shape, w / 8.0, h / 8.0, scale);
+        } else {
+            central_row(o, rows, shape, [w / 2.0, h / 2.0, d / 2.0], scale);
+        }
+        keep_alpha(o, src.row(row), shape);
+    })?;
+    Ok(ctx.wrap(out))
 }
 
-/// PLACEHOLDER
+/// The rows around `row`: `[y−1, y, y+1]` of the same slice, then `[z−1, z+1]` of the same y,
+/// all wrapped.
+fn neighbour_rows(src: &Field, row: usize) -> [&[f32]; 5] {
+    let shape = src.shape();
+    let (h, d) = (shape.height() as usize, shape.depth() as usize);
+    let (y, z) = (row % h, row / h);
+    let at = |y: usize, z: usize| src.row(y % h + (z % d) * h);
+    [
+        at(y + h - 1, z),
+        at(y, z),
+        at(y + 1, z),
+        at(y, z + d - 1),
+        at(y, z + 1),
+    ]
+}
+
+/// 2D Sobel on one row (see [`run_edges`]).
+fn sobel_row(o: &mut [f32], rows: [&[f32]; 5], shape: Shape, sx: f32, sy: f32, scale: f32) {
+    let ch = usize::from(shape.channels);
+    let [up, mid, down, ..] = rows;
+    let len = o.len();
+    for i in 0..len {
+        let (l, r) = ((i + len - ch) % len, (i + ch) % len);
+        let gx = ((up[r] - up[l]) + 2.0 * (mid[r] - mid[l]) + (down[r] - down[l])) * sx;
+        let gy = ((down[l] - up[l]) + 2.0 * (down[i] - up[i]) + (down[r] - up[r])) * sy;
+        o[i] = libm::sqrtf(gx * gx + gy * gy) * scale;
+    }
+}
+
+/// Central differences along every axis on one row (see [`run_edges`]).
+fn central_row(o: &mut [f32], rows: [&[f32]; 5], shape: Shape, s: [f32; 3], scale: f32) {
+    let ch = usize::from(shape.channels);
+    let [up, mid, down, back, front] = rows;
+    let len = o.len();
+    for i in 0..len {
+        let (l, r) = ((i + len - ch) % len, (i + ch) % len);
+        let gx = (mid[r] - mid[l]) * s[0];
+        let gy = (down[i] - up[i]) * s[1];
+        let gz = (front[i] - back[i]) * s[2];
+        o[i] = libm::sqrtf(gx * gx + gy * gy + gz * gz) * scale;
+    }
+}
+
+/// Copies alpha back from `src` for RGBA rows.
+fn keep_alpha(o: &mut [f32], src: &[f32], shape: Shape) {
+    if shape.channels == 4 {
+        for (o, s) in o.chunks_exact_mut(4).zip(src.chunks_exact(4)) {
+            o[3] = s[3];
+        }
+    }
+}
+
+/// General convolution (T2): `out[I] = Σ_q w_q · in[I + o_q]` per channel (alpha of RGBA kept),
+/// with wrap and no clamping. The kernel has `taps` samples per axis, weights x fastest, and
+/// offsets `j − ⌊(taps − 1)/2⌋` for tap `j` of an axis (so odd kernels are centred and even ones
+/// reach one further to the right). The sum starts at 0 and adds `w_q · v` in kernel order,
+/// skipping zero weights.
 pub fn run_convolve(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
-    let f = ctx.take_field(0)?;
-    Ok(ctx.wrap(f))
+    let (dims, taps, weights) = Params::new(ctx.params).kernel();
+    let src = ctx.field(0);
+    let shape = src.shape();
+    let mut out = ctx.alloc_out()?;
+    let row_len = shape.row_len();
+    let ch = usize::from(shape.channels);
+    let (w, h, d) = (
+        shape.width() as usize,
+        shape.height() as usize,
+        shape.depth() as usize,
+    );
+    let t = usize::from(taps);
+    let half = t.saturating_sub(1) / 2;
+    // Kernel axes past the field's are never present (infer checks the dimensions).
+    let span = |axis: u8| if axis < dims { t } else { 1 };
+    let (tx, ty, tz) = (span(0), span(1), span(2));
+    // Tap j of an axis of n samples reads offset (j − half) mod n.
+    let offset = |j: usize, n: usize| (j as i64 - half as i64).rem_euclid(n as i64) as usize;
+    ctx.par.rows(out.data_mut(), row_len, |row, o| {
+        let (y, z) = (row % h, row / h);
+        o.fill(0.0);
+        for kz in 0..tz {
+            let sz = (z + offset(kz, d)) % d;
+            for ky in 0..ty {
+                let sy = (y + offset(ky, h)) % h;
+                let input = src.row(sy + sz * h);
+                for kx in 0..tx {
+                    let wq = weights[(kz * ty + ky) * tx + kx];
+                    if wq == 0.0 {
+                        continue;
+                    }
+                    // Sample x reads sample (x + shift) mod w: two contiguous pieces.
+                    let shift = offset(kx, w) * ch;
+                    let (head, tail) = o.split_at_mut(row_len - shift);
+                    for (a, v) in head.iter_mut().zip(&input[shift..]) {
+                        *a += wq * *v;
+                    }
+                    for (a, v) in tail.iter_mut().zip(&input[..shift]) {
+                        *a += wq * *v;
+                    }
+                }
+            }
+        }
+        keep_alpha(o, src.row(row), shape);
+    })?;
+    Ok(ctx.wrap(out))
 }

@@ -26,6 +26,7 @@ mod warp;
 pub use def::{
     Category, InferCtx, Inferred, InputDef, OpCtx, OpDef, ParamDef, ParamDefault, Params, TypeError,
 };
+pub use filter::{SLOPE_UNIT, blur_radii, box_blur, box_blur_axis, box_blur_reference, run_length};
 pub use geometry::{Extract, MC, MT, NormalMode, Scheme, extract, noise_1d, terrain, tunnel_curve};
 pub use midpoint::{midpoint_field, midpoint_raw};
 pub use perlin::{PerlinParams, perlin_point, perlin_reference};

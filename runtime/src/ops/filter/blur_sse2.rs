@@ -1,0 +1,168 @@
+//! The x pass of the box blur for grey fields, eight rows at a time with SSE2.
+//!
+//! Along x the running sum of a row is a chain of dependent additions, and the samples of one
+//! row are side by side in memory, so they cannot share a vector. Instead eight rows are
+//! transposed, 4×4 tile by tile, into a buffer `t` where `t[i]` holds column `i − r` (wrapped) of
+//! all eight rows; the running sums of the eight rows then advance together in two vectors, and
+//! each tile of four results is transposed back into the rows. Per sample this is exactly the
+//! arithmetic of `blur.rs` (same operations, same order); `fast_path_equals_reference_bit_for_bit`
+//! checks it.
+//!
+//! Portable Rust compiled the transposes to scalar moves (1.2 Gpx/s at 1024², a third of a copy);
+//! with these intrinsics the pass runs at 55–65 % of a copy. `unsafe` is confined to the one call
+//! into the `#[target_feature]` function, which is sound because SSE2 is part of the x86_64
+//! baseline.
+#![allow(unsafe_code)]
+
+use alloc::vec::Vec;
+use core::arch::x86_64::{
+    __m128, _mm_add_ps, _mm_cvtss_f32, _mm_movehl_ps, _mm_movelh_ps, _mm_mul_ps, _mm_set1_ps,
+    _mm_setr_ps, _mm_setzero_ps, _mm_shuffle_ps, _mm_sub_ps, _mm_unpackhi_ps, _mm_unpacklo_ps,
+};
+
+/// Rows per group: two vectors of four.
+const G: usize = 8;
+
+/// One column of a group: rows 0–3 and 4–7.
+#[derive(Clone, Copy)]
+struct Column(__m128, __m128);
+
+/// Blurs the leading groups of eight rows of `src` (rows of `w` values) into `dst` along x with
+/// radius `r` and runs of `run` samples (a multiple of 8). Returns how many rows it did: a
+/// multiple of 8, or 0 if its buffer could not be allocated (the caller does the rest).
+pub fn x_rows_grey8(src: &[f32], dst: &mut [f32], w: usize, r: usize, run: usize) -> usize {
+    // SAFETY: `x_rows_grey8_sse2` only needs SSE2, which every x86_64 CPU has (it is part of the
+    // target's baseline features, so this module is never compiled for a CPU without it).
+    unsafe { x_rows_grey8_sse2(src, dst, w, r, run) }
+}
+
+#[target_feature(enable = "sse2")]
+fn x_rows_grey8_sse2(src: &[f32], dst: &mut [f32], w: usize, r: usize, run: usize) -> usize {
+    let groups = (dst.len() / w.max(1)).min(src.len() / w.max(1)) / G;
+    // Columns −r .. w + r, and 4 more so the last tile may read past the row's end.
+    let len = w + 2 * r + 5;
+    let mut t: Vec<Column> = Vec::new();
+    if groups == 0 || t.try_reserve_exact(len).is_err() {
+        return 0;
+    }
+    t.resize(len, Column(_mm_setzero_ps(), _mm_setzero_ps()));
+    for (s, d) in src
+        .chunks_exact(G * w)
+        .zip(dst.chunks_exact_mut(G * w))
+        .take(groups)
+    {
+        fill(&mut t, s, w, r);
+        blur_group(&t, d, w, r, run);
+    }
+    groups * G
+}
+
+/// `t[i]` = column `(i − r) mod w` of the eight rows of `src`.
+#[target_feature(enable = "sse2")]
+fn fill(t: &mut [Column], src: &[f32], w: usize, r: usize) {
+    let rows: [&[f32]; G] = core::array::from_fn(|g| &src[g * w..(g + 1) * w]);
+    let mut x = 0;
+    while x + 4 <= w {
+        let a = transpose(
+            load(&rows[0][x..]),
+            load(&rows[1][x..]),
+            load(&rows[2][x..]),
+            load(&rows[3][x..]),
+        );
+        let b = transpose(
+            load(&rows[4][x..]),
+            load(&rows[5][x..]),
+            load(&rows[6][x..]),
+            load(&rows[7][x..]),
+        );
+        for i in 0..4 {
+            t[r + x + i] = Column(a[i], b[i]);
+        }
+        x += 4;
+    }
+    for x in x..w {
+        let v = |g: usize| rows[g][x];
+        t[r + x] = Column(
+            _mm_setr_ps(v(0), v(1), v(2), v(3)),
+            _mm_setr_ps(v(4), v(5), v(6), v(7)),
+        );
+    }
+    for i in (0..r).chain(r + w..t.len()) {
+        t[i] = t[r + (i + w - r) % w];
+    }
+}
+
+/// The running sums of eight rows: runs of `run` samples, four samples per step.
+#[target_feature(enable = "sse2")]
+fn blur_group(t: &[Column], dst: &mut [f32], w: usize, r: usize, run: usize) {
+    let k = _mm_set1_ps(1.0 / (2 * r + 1) as f32);
+    let win = 2 * r + 1;
+    let mut b0 = 0;
+    while b0 < w {
+        let b1 = (b0 + run).min(w);
+        let c = t[b0 + r];
+        let (mut s0, mut s1) = (_mm_setzero_ps(), _mm_setzero_ps());
+        for v in &t[b0..b0 + win] {
+            s0 = _mm_add_ps(s0, _mm_sub_ps(v.0, c.0));
+            s1 = _mm_add_ps(s1, _mm_sub_ps(v.1, c.1));
+        }
+        let mut x = b0;
+        while x < b1 {
+            let mut o0 = [_mm_setzero_ps(); 4];
+            let mut o1 = [_mm_setzero_ps(); 4];
+            let (plus, minus) = (&t[x + win..x + win + 4], &t[x..x + 4]);
+            for i in 0..4 {
+                o0[i] = _mm_add_ps(c.0, _mm_mul_ps(s0, k));
+                o1[i] = _mm_add_ps(c.1, _mm_mul_ps(s1, k));
+                s0 = _mm_add_ps(s0, _mm_sub_ps(plus[i].0, minus[i].0));
+                s1 = _mm_add_ps(s1, _mm_sub_ps(plus[i].1, minus[i].1));
+            }
+            let a = transpose(o0[0], o0[1], o0[2], o0[3]);
+            let b = transpose(o1[0], o1[1], o1[2], o1[3]);
+            let n = (b1 - x).min(4);
+            for g in 0..4 {
+                store(&mut dst[g * w + x..g * w + x + n], a[g]);
+                store(&mut dst[(g + 4) * w + x..(g + 4) * w + x + n], b[g]);
+            }
+            x += 4;
+        }
+        b0 = b1;
+    }
+}
+
+#[inline]
+#[target_feature(enable = "sse2")]
+fn load(s: &[f32]) -> __m128 {
+    _mm_setr_ps(s[0], s[1], s[2], s[3])
+}
+
+/// Stores the first `d.len()` (≤ 4) lanes of `v`.
+#[inline]
+#[target_feature(enable = "sse2")]
+fn store(d: &mut [f32], v: __m128) {
+    let lanes = [
+        _mm_cvtss_f32(v),
+        _mm_cvtss_f32(_mm_shuffle_ps::<0b01_01_01_01>(v, v)),
+        _mm_cvtss_f32(_mm_movehl_ps(v, v)),
+        _mm_cvtss_f32(_mm_shuffle_ps::<0b11_11_11_11>(v, v)),
+    ];
+    if let Ok(d) = <&mut [f32; 4]>::try_from(&mut *d) {
+        *d = lanes;
+    } else {
+        d.copy_from_slice(&lanes[..d.len()]);
+    }
+}
+
+/// Rows `a, b, c, d` of a 4×4 tile to its columns.
+#[inline]
+#[target_feature(enable = "sse2")]
+fn transpose(a: __m128, b: __m128, c: __m128, d: __m128) -> [__m128; 4] {
+    let (ab_lo, cd_lo) = (_mm_unpacklo_ps(a, b), _mm_unpacklo_ps(c, d));
+    let (ab_hi, cd_hi) = (_mm_unpackhi_ps(a, b), _mm_unpackhi_ps(c, d));
+    [
+        _mm_movelh_ps(ab_lo, cd_lo),
+        _mm_movehl_ps(cd_lo, ab_lo),
+        _mm_movelh_ps(ab_hi, cd_hi),
+        _mm_movehl_ps(cd_hi, ab_hi),
+    ]
+}
