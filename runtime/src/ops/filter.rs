@@ -67,7 +67,11 @@ pub fn run_blur(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let mut p = Params::new(ctx.params);
     let (radius, passes) = (p.f32(), p.u32());
     let src = ctx.take_field(0)?;
-    let out = box_blur(src, radius, passes, ctx.par)?;
+    // The scratch field comes from the executor's pool (every value of it is written before it
+    // is read) and goes back to it.
+    let scratch = ctx.alloc_out_for_overwrite()?;
+    let (out, scratch) = blur::box_blur_with(src, scratch, radius, passes, ctx.par)?;
+    ctx.pool.give(scratch.into_vec());
     Ok(ctx.wrap(out))
 }
 

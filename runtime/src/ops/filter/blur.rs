@@ -99,13 +99,26 @@ const AXIS_ORDER: [usize; 3] = [0, 2, 1];
 /// Box blur of `src` (every channel), `passes` times, with wrap: the arithmetic of the module docs.
 /// Writes into `src`'s buffer and allocates one field of scratch.
 pub fn box_blur(src: Field, radius: f32, passes: u32, par: Par<'_>) -> Result<Field, ExecError> {
+    let scratch = Field::try_new(src.shape()).map_err(|_| oom())?;
+    box_blur_with(src, scratch, radius, passes, par).map(|(out, _)| out)
+}
+
+/// [`box_blur`] with the scratch field given (any contents, `src`'s shape): the executor passes a
+/// recycled buffer, so a blur faults in no fresh pages. Returns the result and the scratch.
+pub fn box_blur_with(
+    src: Field,
+    scratch: Field,
+    radius: f32,
+    passes: u32,
+    par: Par<'_>,
+) -> Result<(Field, Field), ExecError> {
     let shape = src.shape();
     let radii = blur_radii(shape, radius);
-    if passes == 0 || radii == [0; 3] {
-        return Ok(src);
+    if passes == 0 || radii == [0; 3] || scratch.shape() != shape {
+        return Ok((src, scratch));
     }
     let mut a = src;
-    let mut b = Field::try_new(shape).map_err(|_| oom())?;
+    let mut b = scratch;
     let (h, d) = (shape.height() as usize, shape.depth() as usize);
     let row = shape.row_len();
     for _ in 0..passes {
@@ -125,7 +138,7 @@ pub fn box_blur(src: Field, radius: f32, passes: u32, par: Par<'_>) -> Result<Fi
             core::mem::swap(&mut a, &mut b);
         }
     }
-    Ok(a)
+    Ok((a, b))
 }
 
 /// One axis pass of the box blur: `dst` = `src` blurred along `axis` (0 = x, 1 = y, 2 = z) with
