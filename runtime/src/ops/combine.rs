@@ -325,6 +325,25 @@ pub fn run_blend(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
             };
         }
     };
+    // RGBA over RGBA, the common case: the same expressions in a loop that needs no channel
+    // expansion (so the same bits as the general path).
+    #[cfg(feature = "fast")]
+    if ctx.field(0).shape().channels == 4 && ctx.field(1).shape().channels == 4 {
+        let mut out = ctx.take_field(0)?;
+        let top = ctx.field(1);
+        let row_len = out.shape().row_len();
+        ctx.par.rows(out.data_mut(), row_len, |r, row| {
+            for (o, t) in row.chunks_exact_mut(4).zip(top.row(r).chunks_exact(4)) {
+                let alpha = t[3] * opacity;
+                let b = [o[0], o[1], o[2], o[3]];
+                o[0] = alpha * t[0] + (1.0 - alpha) * b[0];
+                o[1] = alpha * t[1] + (1.0 - alpha) * b[1];
+                o[2] = alpha * t[2] + (1.0 - alpha) * b[2];
+                o[3] = alpha + b[3] * (1.0 - alpha);
+            }
+        })?;
+        return Ok(ctx.wrap(out));
+    }
     per_sample_2(ctx, sample)
 }
 
@@ -347,6 +366,31 @@ pub fn run_mix(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
             s[0]
         }
     };
+    // Colour mixed with colour of the same channel count: the same expression without expansion.
+    #[cfg(feature = "fast")]
+    {
+        let (ca, cb) = (ctx.field(0).shape().channels, ctx.field(1).shape().channels);
+        if ca == cb && ca == ctx.out.shape.channels {
+            let ch = usize::from(ca);
+            let width = ctx.out.shape.width() as usize;
+            let mut out = ctx.take_field(0)?;
+            let b = ctx.field(1);
+            let row_len = out.shape().row_len();
+            ctx.par.rows(out.data_mut(), row_len, |r, row| {
+                for (x, (o, sb)) in row
+                    .chunks_exact_mut(ch)
+                    .zip(b.row(r).chunks_exact(ch))
+                    .enumerate()
+                {
+                    let t = mask(r * width + x);
+                    for (v, vb) in o.iter_mut().zip(sb) {
+                        *v = *v + (vb - *v) * t;
+                    }
+                }
+            })?;
+            return Ok(ctx.wrap(out));
+        }
+    }
     per_sample_3(
         ctx,
         move |sa: &[f32], ca: usize, sb: &[f32], cb: usize, i: usize, o: &mut [f32]| {
