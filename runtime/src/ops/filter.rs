@@ -32,9 +32,10 @@ pub fn infer_blur(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
     let mut p = Params::new(ctx.params);
     let (_radius, passes) = (p.f32(), p.u32());
     let mut inferred = Inferred::new(t, 4 * u64::from(passes) * u64::from(t.shape.dims));
-    // One temporary field for the separable passes, and the x pass's column buffer (at most
-    // 2w + 5 columns of eight rows) for one thread.
-    let line = (2 * u64::from(t.shape.width()) + 5) * 32;
+    // One temporary field for the separable passes, and for one thread the x pass's column
+    // buffer (at most 2w + 5 columns of eight rows) or the y/z pass's row of accumulators.
+    let columns = (2 * u64::from(t.shape.width()) + 5) * 32;
+    let line = columns.max(t.shape.row_len() as u64 * 4);
     inferred.scratch_bytes = t
         .shape
         .bytes()
@@ -115,31 +116,39 @@ fn neighbour_rows(src: &Field, row: usize) -> [&[f32]; 5] {
     ]
 }
 
+/// `o[i] = f(i − ch, i, i + ch)` over a row of `ch`-channel samples, the neighbours one sample to
+/// each side wrapped: interior values without any wrapping (so the loop stays simple), then the
+/// first and last sample.
+#[inline]
+fn along_row(o: &mut [f32], ch: usize, f: impl Fn(usize, usize, usize) -> f32) {
+    let len = o.len();
+    for i in ch..len.saturating_sub(ch) {
+        o[i] = f(i - ch, i, i + ch);
+    }
+    for i in (0..ch).chain(len.saturating_sub(ch)..len) {
+        o[i] = f((i + len - ch) % len, i, (i + ch) % len);
+    }
+}
+
 /// 2D Sobel on one row (see [`run_edges`]).
 fn sobel_row(o: &mut [f32], rows: [&[f32]; 5], shape: Shape, sx: f32, sy: f32, scale: f32) {
-    let ch = usize::from(shape.channels);
     let [up, mid, down, ..] = rows;
-    let len = o.len();
-    for i in 0..len {
-        let (l, r) = ((i + len - ch) % len, (i + ch) % len);
+    along_row(o, usize::from(shape.channels), |l, i, r| {
         let gx = ((up[r] - up[l]) + 2.0 * (mid[r] - mid[l]) + (down[r] - down[l])) * sx;
         let gy = ((down[l] - up[l]) + 2.0 * (down[i] - up[i]) + (down[r] - up[r])) * sy;
-        o[i] = libm::sqrtf(gx * gx + gy * gy) * scale;
-    }
+        libm::sqrtf(gx * gx + gy * gy) * scale
+    });
 }
 
 /// Central differences along every axis on one row (see [`run_edges`]).
 fn central_row(o: &mut [f32], rows: [&[f32]; 5], shape: Shape, s: [f32; 3], scale: f32) {
-    let ch = usize::from(shape.channels);
     let [up, mid, down, back, front] = rows;
-    let len = o.len();
-    for i in 0..len {
-        let (l, r) = ((i + len - ch) % len, (i + ch) % len);
+    along_row(o, usize::from(shape.channels), |l, i, r| {
         let gx = (mid[r] - mid[l]) * s[0];
         let gy = (down[i] - up[i]) * s[1];
         let gz = (front[i] - back[i]) * s[2];
-        o[i] = libm::sqrtf(gx * gx + gy * gy + gz * gz) * scale;
-    }
+        libm::sqrtf(gx * gx + gy * gy + gz * gz) * scale
+    });
 }
 
 /// Copies alpha back from `src` for RGBA rows.
@@ -152,10 +161,9 @@ fn keep_alpha(o: &mut [f32], src: &[f32], shape: Shape) {
 }
 
 /// General convolution (T2): `out[I] = Σ_q w_q · in[I + o_q]` per channel (alpha of RGBA kept),
-/// with wrap and no clamping. The kernel has `taps` samples per axis, weights x fastest, and
-/// offsets `j − ⌊(taps − 1)/2⌋` for tap `j` of an axis (so odd kernels are centred and even ones
-/// reach one further to the right). The sum starts at 0 and adds `w_q · v` in kernel order,
-/// skipping zero weights.
+/// with wrap and no clamping. The kernel has `taps` samples per axis (odd, so it is centred),
+/// weights x fastest, and tap `j` of an axis reads offset `j − (taps − 1)/2`. The sum starts at 0
+/// and adds `w_q · v` in kernel order, skipping zero weights. Cost: taps^dims per sample.
 pub fn run_convolve(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let (dims, taps, weights) = Params::new(ctx.params).kernel();
     let src = ctx.field(0);
@@ -184,7 +192,11 @@ pub fn run_convolve(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
                 let sy = (y + offset(ky, h)) % h;
                 let input = src.row(sy + sz * h);
                 for kx in 0..tx {
-                    let wq = weights[(kz * ty + ky) * tx + kx];
+                    // Validation guarantees taps^dims weights; a missing one counts as 0.
+                    let wq = weights
+                        .get((kz * ty + ky) * tx + kx)
+                        .copied()
+                        .unwrap_or(0.0);
                     if wq == 0.0 {
                         continue;
                     }
@@ -204,3 +216,6 @@ pub fn run_convolve(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     })?;
     Ok(ctx.wrap(out))
 }
+
+#[cfg(test)]
+pub(crate) mod tests;

@@ -20,7 +20,7 @@ use core::f32::consts::TAU;
 use crate::exec::ExecError;
 use crate::field::{Field, Value, ValueType};
 
-use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError};
+use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError, oom};
 use super::filter::SLOPE_UNIT;
 
 pub fn infer_warp(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
@@ -39,7 +39,16 @@ pub fn infer_displace(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
 
 pub fn infer_normal_map(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
     let t = ctx.input(0)?;
-    Ok(Inferred::new(ValueType::field(t.shape.with_channels(3)), 8))
+    let mut inferred = Inferred::new(ValueType::field(t.shape.with_channels(3)), 8);
+    // A colour input is first turned into one grey field of heights.
+    if t.shape.channels > 1 {
+        inferred.scratch_bytes = t
+            .shape
+            .with_channels(1)
+            .bytes()
+            .ok_or(TypeError::Overflow)?;
+    }
+    Ok(inferred)
 }
 
 /// Bilinear reads of one slice of a field, wrapped.
@@ -67,6 +76,26 @@ fn lerp(a: f32, b: f32, t: f32) -> f32 {
     a + (b - a) * t
 }
 
+/// `⌊x⌋`, exactly, for finite `|x| < 2^63` (any larger `f32` is already whole; NaN gives 0). Faster
+/// than `libm::floorf`, which has no instruction to use on baseline x86_64.
+#[inline]
+fn floor(x: f32) -> f32 {
+    let t = x as i64 as f32;
+    if t > x { t - 1.0 } else { t }
+}
+
+/// The whole coordinate `x` wrapped into `0..n`; the division only for positions outside.
+#[inline]
+fn wrap(x: f32, n: usize) -> usize {
+    // `as` saturates, so any coordinate lands in range.
+    let i = x as i64;
+    if (0..n as i64).contains(&i) {
+        i as usize
+    } else {
+        i.rem_euclid(n as i64) as usize
+    }
+}
+
 impl<'a> Sampler<'a> {
     fn new(field: &'a Field, z: usize) -> Self {
         let s = field.shape();
@@ -86,12 +115,10 @@ impl<'a> Sampler<'a> {
 
     #[inline]
     fn corners(&self, px: f32, py: f32) -> Corners {
-        let (x0, y0) = (libm::floorf(px), libm::floorf(py));
-        // `as` saturates (and maps NaN to 0), so no position can index out of the slice.
-        let (w, h) = (self.w as i64, self.h as i64);
-        let ix = (x0 as i64).rem_euclid(w) as usize;
-        let iy = (y0 as i64).rem_euclid(h) as usize;
-        let (ix1, iy1) = ((ix + 1) % self.w, (iy + 1) % self.h);
+        let (x0, y0) = (floor(px), floor(py));
+        let (ix, iy) = (wrap(x0, self.w), wrap(y0, self.h));
+        let ix1 = if ix + 1 == self.w { 0 } else { ix + 1 };
+        let iy1 = if iy + 1 == self.h { 0 } else { iy + 1 };
         let at = |x: usize, y: usize| self.slice + (y * self.w + x) * self.ch;
         Corners {
             at: [at(ix, iy), at(ix1, iy), at(ix, iy1), at(ix1, iy1)],
@@ -210,26 +237,54 @@ pub fn run_normal_map(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let src = ctx.field(0);
     let shape = src.shape();
     let (w, h) = (shape.width() as usize, shape.height() as usize);
-    let ch = usize::from(shape.channels);
     let s = strength * SLOPE_UNIT;
     let (su, sv) = (
         s * shape.width() as f32 * 0.5,
         s * shape.height() as f32 * 0.5,
     );
-    let mut out = ctx.alloc_out()?;
-    ctx.par
-        .rows(out.data_mut(), shape.row_len() / ch * 3, |row, o| {
-            let (y, z) = (row % h, row / h);
-            let grey = |x: usize, y: usize| src.grey_at(((z * h + y % h) * w + x % w) * ch);
-            for (x, o) in o.chunks_exact_mut(3).enumerate() {
-                let hu = grey(x + 1, y) - grey(x + w - 1, y);
-                let hv = grey(x, y + 1) - grey(x, y + h - 1);
-                let (nx, ny) = (-(su * hu), sv * hv);
-                let inv = 1.0 / libm::sqrtf(nx * nx + ny * ny + 1.0);
-                o[0] = nx * inv * 0.5 + 0.5;
-                o[1] = ny * inv * 0.5 + 0.5;
-                o[2] = inv * 0.5 + 0.5;
+    // The heights as one grey field (the input itself when it is grey).
+    let owned = if shape.channels == 1 {
+        None
+    } else {
+        let mut g = Field::try_new(shape.with_channels(1)).map_err(|_| oom())?;
+        let ch = usize::from(shape.channels);
+        ctx.par.rows(g.data_mut(), w, |row, o| {
+            for (x, o) in o.iter_mut().enumerate() {
+                *o = src.grey_at((row * w + x) * ch);
             }
         })?;
+        Some(g)
+    };
+    let heights = owned.as_ref().unwrap_or(src);
+    let mut out = ctx.alloc_out()?;
+    ctx.par.rows(out.data_mut(), w * 3, |row, o| {
+        let (y, z) = (row % h, row / h);
+        let line = |y: usize| heights.row(y % h + z * h);
+        let (up, mid, down) = (line(y + h - 1), line(y), line(y + 1));
+        let normal = |o: &mut [f32], left: f32, right: f32, above: f32, below: f32| {
+            let (nx, ny) = (-(su * (right - left)), sv * (below - above));
+            let inv = 1.0 / libm::sqrtf(nx * nx + ny * ny + 1.0);
+            o[0] = nx * inv * 0.5 + 0.5;
+            o[1] = ny * inv * 0.5 + 0.5;
+            o[2] = inv * 0.5 + 0.5;
+        };
+        // Interior samples without wrapping, then the first and last with it.
+        for x in 1..w.saturating_sub(1) {
+            normal(
+                &mut o[x * 3..x * 3 + 3],
+                mid[x - 1],
+                mid[x + 1],
+                up[x],
+                down[x],
+            );
+        }
+        for x in [0, w - 1] {
+            let (l, r) = ((x + w - 1) % w, (x + 1) % w);
+            normal(&mut o[x * 3..x * 3 + 3], mid[l], mid[r], up[x], down[x]);
+        }
+    })?;
     Ok(ctx.wrap(out))
 }
+
+#[cfg(test)]
+mod tests;

@@ -21,15 +21,16 @@
 //! for i in run:  out[i] = c + S·k;   S = S + (L[i + r + 1] − L[i − r])
 //! ```
 //!
-//! Why this shape. Summing deviations from `c` keeps `S` small, so a constant field comes back
-//! exactly (`S` stays 0) and an offset field (values near 15) loses no precision to its offset.
-//! The running sum costs two operations per sample at any radius, and restarting it every `B ≥
-//! 2r + 1` samples bounds both its drift and the restart cost (at most one more addition per
-//! sample). Measured against an `f64` direct sum on noise, ramps, sines and steps, the drift
-//! stays below 0.1 of a 16-bit step for `r ≤ 256` and below 0.35 of a step at `r = 1024` (the test
-//! `drift_stays_far_below_a_16_bit_step` checks the 1024² case). Runs start at positions fixed by
-//! the data, never by the thread count, and parallel work is split only at run starts, so every
-//! thread count computes the very same operations.
+//! `B = max(64, 4(2r + 1))` rounded up to a multiple of 8. Why this shape: summing deviations from
+//! `c` keeps `S` small, so a constant field comes back exactly (`S` stays 0) and an offset field
+//! (values near 15) loses no precision to its offset. The running sum costs two operations per
+//! sample at any radius, and restarting it every `B ≥ 4(2r + 1)` samples bounds both its drift and
+//! the restart cost (one window read per run: at most a quarter more reads). Measured against an `f64` direct
+//! sum on noise, offset noise, ramps, sines and steps, the error stays below 0.1 of a 16-bit step
+//! for `r ≤ 256`, and about half a step at `r = 1024` (a 4096 line; the initial sum of 2049 terms
+//! dominates); the test `drift_stays_far_below_a_16_bit_step` checks 1024-sample lines. Runs start
+//! at positions fixed by the data, never by the thread count, and parallel work is split only at
+//! run starts, so every thread count computes the very same operations.
 //!
 //! [`box_blur_reference`] computes exactly this, sample by sample, in plain loops. The fast paths
 //! perform the same operations in the same order per sample (they only choose which samples to
@@ -38,14 +39,23 @@
 //! # Fast paths
 //!
 //! * Along y and z (rows apart in memory) the running sums of a whole row advance together:
-//!   `acc[x] += L[y + r + 1][x] − L[y − r][x]` vectorises across the row; columns are taken 1024
-//!   values at a time so the accumulators stay in L1.
+//!   `acc[x] += L[y + r + 1][x] − L[y − r][x]` vectorises across the row, two output rows per sweep
+//!   (so the accumulators and centres are read once for both), and every stream (entering rows,
+//!   leaving rows, output) runs through memory in order.
 //! * Along x of a grey field, eight rows are transposed 4×4 tile by tile into a buffer in cache
 //!   (SSE2, `blur_sse2`), the running sums advance eight rows at once, and results are transposed
-//!   back. Along x of a field with 2–4 channels the channels of a sample are already side by side
-//!   and four rows run interleaved to hide the addition latency.
+//!   back (other targets run the portable path below, about half as fast). Along x of a field
+//!   with 2–4 channels the channels of a sample are already side by side and four rows run
+//!   interleaved to hide the addition latency.
 //! * A 3D pass runs x, then z writing its rows in (z, y) order so that the z lines of each y form
 //!   one contiguous plane (parallel over y), then y reading that order back (parallel over z).
+//!
+//! Measured on one thread at 1024² (a timing program calling [`box_blur_axis`], best of 40, a
+//! copy of the same image timed alternately): for r = 1…64 every pass runs at 53–91 % of the
+//! copy's speed (grey x 56–60 %, grey y 61–74 %, RGBA x 87–91 %, RGBA y 53–72 %). At the largest
+//! radius, r = 256 = n/4, the y pass reads the 2r + 1 rows of its wrapped start window twice (once
+//! to start, once when the window comes round again) and the x pass spends more on its larger
+//! column buffer: 47–50 % there.
 //!
 //! # Rejected alternatives
 //!
@@ -56,6 +66,12 @@
 //! * Fixed-point integer sums (exact, any order): needs the field's maximum first (an extra pass)
 //!   and loses low-amplitude detail next to large values.
 //! * Transposing the whole image for the x pass: two extra full-image passes.
+//! * Column chunks in the y pass (to keep the leaving rows in L2 at large radii): segments shorter
+//!   than a row defeat the hardware prefetcher; 25 % slower at 1024² RGBA.
+//! * Gathering each run's initial sum from the rows the previous run reads anyway (no second read
+//!   of the window): bit-identical, but the extra accumulator made the pass slower.
+
+use alloc::vec::Vec;
 
 use crate::exec::ExecError;
 use crate::field::{Field, Shape};
@@ -65,8 +81,8 @@ use crate::par::{Cancelled, Par};
 /// Shortest run between restarts of a running sum (samples).
 const MIN_RUN: usize = 64;
 
-/// Column chunk of the y/z passes (values): accumulators stay in L1.
-const CHUNK: usize = 1024;
+/// Column chunk of the y/z passes (values) when no accumulator row can be allocated.
+const FALLBACK_CHUNK: usize = 1024;
 
 /// The blur radius in samples along each axis for a radius given as a fraction of the size:
 /// `min(round(radius·n), ⌊(n − 1)/2⌋)`, and 0 for axes the field does not have.
@@ -82,10 +98,10 @@ pub fn blur_radii(shape: Shape, radius: f32) -> [usize; 3] {
     })
 }
 
-/// Samples between restarts of the running sum for radius `r`: `max(64, 2r + 1)` rounded up to a
-/// multiple of 8 (the fast paths work in tiles of 4 and 8).
+/// Samples between restarts of the running sum for radius `r`: `max(64, 4(2r + 1))` rounded up to a
+/// multiple of 8 (the x pass works in tiles of 4).
 pub fn run_length(r: usize) -> usize {
-    (2 * r + 1).max(MIN_RUN).next_multiple_of(8)
+    (4 * (2 * r + 1)).max(MIN_RUN).next_multiple_of(8)
 }
 
 /// The weight of one sample of a window of radius `r`.
@@ -142,8 +158,9 @@ pub fn box_blur_with(
 }
 
 /// One axis pass of the box blur: `dst` = `src` blurred along `axis` (0 = x, 1 = y, 2 = z) with
-/// radius `r` samples (`2r + 1` must not exceed the axis' size), both in the usual layout. The
-/// kernel benchmarks call; [`box_blur`] is a sequence of these.
+/// radius `r` samples, both in the usual layout (the kernel benchmarks call; [`box_blur`] is a
+/// sequence of these). `r` is clamped to `⌊(n − 1)/2⌋` like [`blur_radii`] does; radius 0 copies.
+/// Does nothing if `dst` has another shape than `src`.
 pub fn box_blur_axis(
     src: &Field,
     dst: &mut Field,
@@ -152,7 +169,15 @@ pub fn box_blur_axis(
     par: Par<'_>,
 ) -> Result<(), Cancelled> {
     let shape = src.shape();
-    debug_assert_eq!(shape, dst.shape());
+    if shape != dst.shape() {
+        return Ok(());
+    }
+    let axis = axis.min(2);
+    let r = r.min((shape.size[axis] as usize).saturating_sub(1) / 2);
+    if r == 0 {
+        dst.data_mut().copy_from_slice(src.data());
+        return Ok(());
+    }
     let (h, d) = (shape.height() as usize, shape.depth() as usize);
     let row = shape.row_len();
     match axis {
@@ -206,8 +231,8 @@ impl Lines {
     }
 }
 
-/// A pass along lines of rows (y or z). Parallel blocks are whole runs of a single plane, or whole
-/// planes (restarting inside at every run) when there are several.
+/// A pass along lines of rows (y or z). Parallel blocks are single runs when there is one plane,
+/// whole planes otherwise, so every block starts at a run start.
 fn vertical_pass(
     src: &[f32],
     dst: &mut [f32],
@@ -219,18 +244,36 @@ fn vertical_pass(
     par.blocks(dst, lines.row_len, block_rows, |first, rows| {
         let count = rows.len() / lines.row_len;
         let (plane, i0) = (first / lines.n, first % lines.n);
+        // Whole rows stream best (the prefetchers follow a row across its pages); if the
+        // accumulator row cannot be allocated, chunks of a stack buffer compute the same values.
+        let mut heap = Vec::new();
+        let mut stack = [0.0f32; FALLBACK_CHUNK];
+        let acc: &mut [f32] = if heap.try_reserve_exact(lines.row_len).is_ok() {
+            heap.resize(lines.row_len, 0.0);
+            &mut heap
+        } else {
+            &mut stack
+        };
         let mut i = i0;
         while i < i0 + count {
             let end = ((i / run + 1) * run).min(i0 + count);
             let out = &mut rows[(i - i0) * lines.row_len..(end - i0) * lines.row_len];
-            vertical_run(src, out, lines, plane, i, end);
+            vertical_run(src, out, lines, plane, i, end, acc);
             i = end;
         }
     })
 }
 
-/// Positions `i0..i1` (one run) of plane `plane`, column chunk by column chunk.
-fn vertical_run(src: &[f32], out: &mut [f32], lines: Lines, plane: usize, i0: usize, i1: usize) {
+/// Positions `i0..i1` (one run) of plane `plane`, `acc.len()` columns at a time.
+fn vertical_run(
+    src: &[f32],
+    out: &mut [f32],
+    lines: Lines,
+    plane: usize,
+    i0: usize,
+    i1: usize,
+    acc: &mut [f32],
+) {
     let Lines { n, row_len, r, .. } = lines;
     let k = weight(r);
     let row = |i: usize| {
@@ -238,10 +281,9 @@ fn vertical_run(src: &[f32], out: &mut [f32], lines: Lines, plane: usize, i0: us
         &src[start..start + row_len]
     };
     let centre = row(i0);
-    let mut acc = [0.0f32; CHUNK];
     let mut c0 = 0;
     while c0 < row_len {
-        let cols = c0..(c0 + CHUNK).min(row_len);
+        let cols = c0..(c0 + acc.len()).min(row_len);
         let acc = &mut acc[..cols.len()];
         acc.fill(0.0);
         let c = &centre[cols.clone()];
@@ -251,7 +293,25 @@ fn vertical_run(src: &[f32], out: &mut [f32], lines: Lines, plane: usize, i0: us
                 *a += *v - *c;
             }
         }
-        for i in i0..i1 {
+        // Two steps at a time: the accumulators and centres are read once for both.
+        let mut i = i0;
+        while i + 2 <= i1 {
+            let (o0, o1) = out[(i - i0) * row_len..(i + 2 - i0) * row_len].split_at_mut(row_len);
+            let (o0, o1) = (&mut o0[cols.clone()], &mut o1[cols.clone()]);
+            let (p0, m0) = (&row(i + r + 1)[cols.clone()], &row(i + n - r)[cols.clone()]);
+            let (p1, m1) = (
+                &row(i + r + 2)[cols.clone()],
+                &row(i + 1 + n - r)[cols.clone()],
+            );
+            for (j, a) in acc.iter_mut().enumerate() {
+                o0[j] = c[j] + *a * k;
+                *a += p0[j] - m0[j];
+                o1[j] = c[j] + *a * k;
+                *a += p1[j] - m1[j];
+            }
+            i += 2;
+        }
+        if i < i1 {
             let o = &mut out[(i - i0) * row_len..][cols.clone()];
             let plus = &row(i + r + 1)[cols.clone()];
             let minus = &row(i + n - r)[cols.clone()];
@@ -271,7 +331,7 @@ fn x_pass(src: &Field, dst: &mut Field, r: usize, par: Par<'_>) -> Result<(), Ca
     let shape = src.shape();
     let (w, ch) = (shape.width() as usize, usize::from(shape.channels));
     let row_len = shape.row_len();
-    let block_rows = (16_384 / row_len.max(1)).next_multiple_of(8).max(8);
+    let block_rows = (65_536 / row_len.max(1)).next_multiple_of(8).max(8);
     let src = src.data();
     par.blocks(dst.data_mut(), row_len, block_rows, |first, rows| {
         let input = &src[first * row_len..first * row_len + rows.len()];
@@ -412,16 +472,9 @@ fn reference_axis(src: &Field, axis: usize, r: usize) -> Field {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ops::filter::tests::noise;
     use alloc::vec;
     use alloc::vec::Vec;
-
-    fn noise(shape: Shape, seed: u32) -> Field {
-        let n = shape.values().unwrap() as usize;
-        let data = (0..n as u32)
-            .map(|i| crate::rng::unit_f32(crate::rng::mix32(i ^ seed.wrapping_mul(0x9E37_79B9))))
-            .collect();
-        Field::from_vec(shape, data).unwrap()
-    }
 
     fn par(threads: usize) -> Par<'static> {
         Par {
@@ -440,8 +493,9 @@ mod tests {
         assert_eq!(blur_radii(s, 0.25), [256, 25, 0]);
         assert_eq!(blur_radii(Shape::new(1, [8, 1, 1], 1), 0.25), [2, 0, 0]);
         assert_eq!(blur_radii(Shape::new(1, [3, 1, 1], 1), 0.25), [1, 0, 0]);
-        assert_eq!(run_length(1), 64);
-        assert_eq!(run_length(40), 88);
+        // max(64, 4(2r + 1)), rounded up to a multiple of 8.
+        let runs: Vec<usize> = [1, 7, 8, 40].map(run_length).to_vec();
+        assert_eq!(runs, [64, 64, 72, 328]);
     }
 
     #[test]
@@ -459,6 +513,9 @@ mod tests {
             (Shape::new(3, [24, 16, 20], 1), 0.1, 1),
             (Shape::new(3, [16, 9, 130], 2), 0.25, 1),
             (Shape::new(3, [20, 1, 1], 1), 0.1, 1),
+            // Several runs along z in every plane, then y from the (z, y) order.
+            (Shape::new(3, [6, 30, 200], 3), 0.04, 2),
+            (Shape::new(3, [5, 200, 3], 1), 0.04, 1),
         ];
         for (i, &(shape, radius, passes)) in cases.iter().enumerate() {
             let src = noise(shape, i as u32);

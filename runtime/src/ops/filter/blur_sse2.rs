@@ -9,15 +9,17 @@
 //! checks it.
 //!
 //! Portable Rust compiled the transposes to scalar moves (1.2 Gpx/s at 1024², a third of a copy);
-//! with these intrinsics the pass runs at 55–65 % of a copy. `unsafe` is confined to the one call
-//! into the `#[target_feature]` function, which is sound because SSE2 is part of the x86_64
-//! baseline.
+//! with these intrinsics the pass runs at 57–61 % of a copy for r ≤ 64. `unsafe` is confined to
+//! this module: the call into the `#[target_feature]` function (sound because SSE2 is part of the
+//! x86_64 baseline) and the unaligned 4-float loads and stores on bounds-checked slices (setting
+//! lanes one by one compiled to two 8-byte moves and a shuffle per load, 7–11 % slower).
 #![allow(unsafe_code)]
 
 use alloc::vec::Vec;
 use core::arch::x86_64::{
-    __m128, _mm_add_ps, _mm_cvtss_f32, _mm_movehl_ps, _mm_movelh_ps, _mm_mul_ps, _mm_set1_ps,
-    _mm_setr_ps, _mm_setzero_ps, _mm_shuffle_ps, _mm_sub_ps, _mm_unpackhi_ps, _mm_unpacklo_ps,
+    __m128, _mm_add_ps, _mm_cvtss_f32, _mm_loadu_ps, _mm_movehl_ps, _mm_movelh_ps, _mm_mul_ps,
+    _mm_set1_ps, _mm_setr_ps, _mm_setzero_ps, _mm_shuffle_ps, _mm_storeu_ps, _mm_sub_ps,
+    _mm_unpackhi_ps, _mm_unpacklo_ps,
 };
 
 /// Rows per group: two vectors of four.
@@ -119,10 +121,16 @@ fn blur_group(t: &[Column], dst: &mut [f32], w: usize, r: usize, run: usize) {
             }
             let a = transpose(o0[0], o0[1], o0[2], o0[3]);
             let b = transpose(o1[0], o1[1], o1[2], o1[3]);
-            let n = (b1 - x).min(4);
-            for g in 0..4 {
-                store(&mut dst[g * w + x..g * w + x + n], a[g]);
-                store(&mut dst[(g + 4) * w + x..(g + 4) * w + x + n], b[g]);
+            if x + 4 <= b1 {
+                for g in 0..4 {
+                    store(&mut dst[g * w + x..g * w + x + 4], a[g]);
+                    store(&mut dst[(g + 4) * w + x..(g + 4) * w + x + 4], b[g]);
+                }
+            } else {
+                for g in 0..4 {
+                    store_part(&mut dst[g * w + x..g * w + b1], a[g]);
+                    store_part(&mut dst[(g + 4) * w + x..(g + 4) * w + b1], b[g]);
+                }
             }
             x += 4;
         }
@@ -130,26 +138,35 @@ fn blur_group(t: &[Column], dst: &mut [f32], w: usize, r: usize, run: usize) {
     }
 }
 
+/// The first four values of `s` (which must have them).
 #[inline]
 #[target_feature(enable = "sse2")]
 fn load(s: &[f32]) -> __m128 {
-    _mm_setr_ps(s[0], s[1], s[2], s[3])
+    let s = &s[..4];
+    // SAFETY: `s` holds four floats (the slice above is bounds-checked); `loadu` has no
+    // alignment requirement.
+    unsafe { _mm_loadu_ps(s.as_ptr()) }
 }
 
-/// Stores the first `d.len()` (≤ 4) lanes of `v`.
+/// Stores `v` into the first four values of `d` (which must have them).
 #[inline]
 #[target_feature(enable = "sse2")]
 fn store(d: &mut [f32], v: __m128) {
+    let d = &mut d[..4];
+    // SAFETY: `d` holds four floats (bounds-checked above); `storeu` has no alignment requirement.
+    unsafe { _mm_storeu_ps(d.as_mut_ptr(), v) }
+}
+
+/// Stores the first `d.len()` (< 4) lanes of `v`: the end of a row.
+#[target_feature(enable = "sse2")]
+fn store_part(d: &mut [f32], v: __m128) {
     let lanes = [
         _mm_cvtss_f32(v),
         _mm_cvtss_f32(_mm_shuffle_ps::<0b01_01_01_01>(v, v)),
         _mm_cvtss_f32(_mm_movehl_ps(v, v)),
-        _mm_cvtss_f32(_mm_shuffle_ps::<0b11_11_11_11>(v, v)),
     ];
-    if let Ok(d) = <&mut [f32; 4]>::try_from(&mut *d) {
-        *d = lanes;
-    } else {
-        d.copy_from_slice(&lanes[..d.len()]);
+    for (d, l) in d.iter_mut().zip(lanes) {
+        *d = l;
     }
 }
 
