@@ -67,13 +67,22 @@ pub fn infer_convolve(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
 pub fn run_blur(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let mut p = Params::new(ctx.params);
     let (radius, passes) = (p.f32(), p.u32());
-    let src = ctx.take_field(0)?;
-    // The scratch field comes from the executor's pool (every value of it is written before it
-    // is read) and goes back to it.
-    let scratch = ctx.alloc_out_for_overwrite()?;
-    let (out, scratch) = blur::box_blur_with(src, scratch, radius, passes, ctx.par)?;
-    ctx.pool.give(scratch.into_vec());
-    Ok(ctx.wrap(out))
+    // Without `fast`: the plain reference, the same bits (tested) in far less code.
+    #[cfg(not(feature = "fast"))]
+    {
+        let out = box_blur_reference(ctx.field(0), radius, passes);
+        Ok(ctx.wrap(out))
+    }
+    #[cfg(feature = "fast")]
+    {
+        let src = ctx.take_field(0)?;
+        // The scratch field comes from the executor's pool (every value of it is written before
+        // it is read) and goes back to it.
+        let scratch = ctx.alloc_out_for_overwrite()?;
+        let (out, scratch) = blur::box_blur_with(src, scratch, radius, passes, ctx.par)?;
+        ctx.pool.give(scratch.into_vec());
+        Ok(ctx.wrap(out))
+    }
 }
 
 /// Edge detection (T2): `strength · SLOPE_UNIT · |∇v|` per channel (alpha of RGBA kept), with the
