@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use grotto_graph::{Evaluator, project};
-use grotto_runtime::{Kind, Value};
+use grotto_runtime::Value;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = PathBuf::from(
@@ -51,51 +51,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-/// 2D as is; 1D as a strip 32 rows high; 3D as up to 8 slices side by side; cubes as 6 faces.
+/// The runtime's preview layout (2D as is, 1D as a strip, 3D as slices, cubes as six faces).
 fn write_png(path: &Path, value: &Value) -> Result<(), Box<dyn std::error::Error>> {
-    let f = value.field().ok_or("meshes have no picture")?;
-    let s = f.shape();
-    let ch = s.channels as usize;
-    let (tiles, rows) = match (value.kind(), s.dims) {
-        (Kind::Cube, _) => (6, s.height()),
-        (_, 1) => (1, 32),
-        (_, 3) => (s.depth().min(8), s.height()),
-        _ => (1, s.height()),
-    };
-    let w = s.width();
-    let mut px = Vec::new();
-    for y in 0..rows {
-        for t in 0..tiles {
-            for x in 0..w {
-                let (sy, sz) = if s.dims == 1 {
-                    (0, 0)
-                } else {
-                    (
-                        y,
-                        if s.dims == 3 {
-                            t * s.depth() / tiles
-                        } else {
-                            0
-                        },
-                    )
-                };
-                let i = f.index_wrapped(x.into(), sy.into(), sz.into());
-                let v = &f.data()[i..i + ch];
-                let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
-                px.extend_from_slice(&match ch {
-                    1 => [q(v[0]), q(v[0]), q(v[0]), 255],
-                    2 => [q(v[0]), q(v[1]), 0, 255],
-                    3 => [q(v[0]), q(v[1]), q(v[2]), 255],
-                    _ => [q(v[0]), q(v[1]), q(v[2]), q(v[3])],
-                });
-            }
-        }
-    }
-    let mut enc = png::Encoder::new(
-        std::io::BufWriter::new(std::fs::File::create(path)?),
-        w * tiles,
-        rows,
-    );
+    let (w, h, px) = grotto_runtime::preview::to_rgba8(value).ok_or("meshes have no picture")?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(std::fs::File::create(path)?), w, h);
     enc.set_color(png::ColorType::Rgba);
     enc.set_depth(png::BitDepth::Eight);
     enc.write_header()?.write_image_data(&px)?;

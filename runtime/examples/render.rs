@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use grotto_runtime::disasm::disassemble;
-use grotto_runtime::{Encoder, Executor, Kind, Limits, ParamValue, Program, Value, ops};
+use grotto_runtime::{Encoder, Executor, Limits, ParamValue, Program, Value, ops};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
@@ -90,32 +90,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
 /// 8-bit RGBA; cube maps as the six faces side by side (+X −X +Y −Y +Z −Z).
 fn write_png(path: &std::path::Path, value: &Value) -> Result<(), Box<dyn std::error::Error>> {
-    let f = value.field().ok_or("meshes have no picture")?;
-    let s = f.shape();
-    let ch = s.channels as usize;
-    let (w, h, tiles) = if value.kind() == Kind::Cube {
-        (s.width(), s.height(), 6)
-    } else {
-        (s.width(), s.height(), 1)
-    };
-    let mut px = Vec::with_capacity((w * h * tiles * 4) as usize);
-    for y in 0..h {
-        for t in 0..tiles {
-            for x in 0..w {
-                let i = f.index_wrapped(x.into(), y.into(), t.into());
-                let v = &f.data()[i..i + ch];
-                let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
-                px.extend_from_slice(&match ch {
-                    1 => [q(v[0]), q(v[0]), q(v[0]), 255],
-                    2 => [q(v[0]), q(v[1]), 0, 255],
-                    3 => [q(v[0]), q(v[1]), q(v[2]), 255],
-                    _ => [q(v[0]), q(v[1]), q(v[2]), q(v[3])],
-                });
-            }
-        }
-    }
+    let (w, h, px) = grotto_runtime::preview::to_rgba8(value).ok_or("meshes have no picture")?;
     let file = std::io::BufWriter::new(std::fs::File::create(path)?);
-    let mut enc = png::Encoder::new(file, w * tiles, h);
+    let mut enc = png::Encoder::new(file, w, h);
     enc.set_color(png::ColorType::Rgba);
     enc.set_depth(png::BitDepth::Eight);
     enc.write_header()?.write_image_data(&px)?;

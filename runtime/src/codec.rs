@@ -252,13 +252,6 @@ pub fn write_small(out: &mut Vec<u8>, value: f32) {
     out.extend_from_slice(&h.to_be_bytes());
 }
 
-/// The small float `value` is stored as.
-pub fn quantise_small(value: f32) -> f32 {
-    let mut buf = Vec::new();
-    write_small(&mut buf, value);
-    Reader::new(&buf, 0).small().unwrap_or(0.0)
-}
-
 /// Size-register dimensions: one byte `c < 0x80` means `2^c` (c < 32), `0x80` is followed by a
 /// varint with the exact size. Anything else is an error.
 pub fn read_dim(r: &mut Reader<'_>) -> Result<u32, CodecError> {

@@ -43,6 +43,7 @@ pub mod exec;
 pub mod field;
 pub mod ops;
 pub mod par;
+pub mod preview;
 pub mod rng;
 pub mod sample;
 pub mod validate;

@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use grotto_runtime::{
-    Encoder, Executor, Field, Kind, Limits, OPS, OpDef, Program, ValidatedProgram, Value,
+    Encoder, Executor, Kind, Limits, OPS, OpDef, Program, ValidatedProgram, Value,
 };
 
 /// One golden case: a name, the program, and what it exercises.
@@ -163,44 +163,9 @@ pub fn update_snapshots() -> bool {
     std::env::var_os("UPDATE_SNAPSHOTS").is_some_and(|v| v != "0")
 }
 
-/// An 8-bit picture of a value for people to look at: 2D fields as they are; 1D fields as a
-/// strip 32 rows high; 3D fields as their slices side by side (at most 8); cube maps as the six
-/// faces side by side (+X −X +Y −Y +Z −Z). Values are clamped to [0, 1]. `None` for meshes.
+/// An 8-bit picture of a value (the runtime's preview layout); `None` for meshes.
 pub fn to_rgba8(value: &Value) -> Option<(u32, u32, Vec<u8>)> {
-    let f: &Field = value.field()?;
-    let s = f.shape();
-    let (w, h, d) = (s.width(), s.height(), s.depth());
-    let ch = s.channels as usize;
-    let (tiles, rows) = match (value.kind(), s.dims) {
-        (Kind::Cube, _) => (6, h),
-        (_, 1) => (1, 32),
-        (_, 3) => (d.min(8), h),
-        _ => (1, h),
-    };
-    let out_w = w * tiles;
-    let mut px = Vec::with_capacity((out_w * rows * 4) as usize);
-    for y in 0..rows {
-        for t in 0..tiles {
-            for x in 0..w {
-                let (sy, sz) = if s.dims == 1 {
-                    (0, 0)
-                } else {
-                    (y, if s.dims == 3 { t * d / tiles } else { 0 })
-                };
-                let i = f.index_wrapped(i64::from(x), i64::from(sy), i64::from(sz));
-                let v = &f.data()[i..i + ch];
-                let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
-                let rgba = match ch {
-                    1 => [q(v[0]), q(v[0]), q(v[0]), 255],
-                    2 => [q(v[0]), q(v[1]), 0, 255],
-                    3 => [q(v[0]), q(v[1]), q(v[2]), 255],
-                    _ => [q(v[0]), q(v[1]), q(v[2]), q(v[3])],
-                };
-                px.extend_from_slice(&rgba);
-            }
-        }
-    }
-    Some((out_w, rows, px))
+    grotto_runtime::preview::to_rgba8(value)
 }
 
 pub fn write_png(path: &Path, width: u32, height: u32, rgba: &[u8]) {
