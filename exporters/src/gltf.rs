@@ -8,7 +8,9 @@
 //! onto the mesh's bounding box, in `[0, 1]`. A mesh with no triangles exports as a scene whose one
 //! node has no mesh (glTF forbids empty accessors).
 //!
-//! The output is deterministic: the same mesh and material give the same bytes.
+//! The output is deterministic: the same mesh and material give the same bytes. The document
+//! carries no name taken from its file, so `grotto run` (which numbers outputs) and `grotto
+//! render` (which names them) write byte-identical meshes.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -164,11 +166,10 @@ fn accessor(
     })
 }
 
-/// Builds the glTF document of `mesh` named `name`; `bin_uri` is the buffer's file name for the
-/// separate container (`None` for `.glb`).
+/// Builds the glTF document of `mesh`; `bin_uri` is the buffer's file name for the separate
+/// container (`None` for `.glb`).
 pub fn document(
     mesh: &Mesh,
-    name: &str,
     material: Option<&Material>,
     bin_uri: Option<String>,
 ) -> Result<Document, String> {
@@ -189,10 +190,7 @@ pub fn document(
     if !mesh.indices.is_empty() && !usable {
         return Err("the mesh is malformed (normals or indices do not match its vertices)".into());
     }
-    let mut node = json::Node {
-        name: Some(name.to_string()),
-        ..Default::default()
-    };
+    let mut node = json::Node::default();
     if usable {
         let normals: Vec<[f32; 3]> = mesh.normals.iter().map(|n| unit(*n)).collect();
         let uvs = if mesh.uvs.len() == vertices {
@@ -304,7 +302,7 @@ pub fn document(
         let mesh = root.push(json::Mesh {
             extensions: None,
             extras: Default::default(),
-            name: Some(name.to_string()),
+            name: None,
             primitives: vec![json::mesh::Primitive {
                 attributes,
                 extensions: None,
@@ -322,7 +320,7 @@ pub fn document(
     let scene = root.push(json::Scene {
         extensions: None,
         extras: Default::default(),
-        name: Some(name.to_string()),
+        name: None,
         nodes: vec![node],
     });
     root.scene = Some(scene);
@@ -388,14 +386,10 @@ pub fn export_mesh(
         s.push(ext);
         PathBuf::from(s)
     };
-    let name = stem
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "mesh".into());
     match container {
         Container::Binary => {
             let path = with_ext(".glb");
-            let doc = document(mesh, &name, material, None).map_err(encode(&path))?;
+            let doc = document(mesh, material, None).map_err(encode(&path))?;
             write_atomic(&path, &glb_bytes(&doc).map_err(encode(&path))?)?;
             Ok(vec![path])
         }
@@ -406,8 +400,8 @@ pub fn export_mesh(
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            let doc = document(mesh, &name, material, Some(uri_escape(&bin_name)))
-                .map_err(encode(&path))?;
+            let doc =
+                document(mesh, material, Some(uri_escape(&bin_name))).map_err(encode(&path))?;
             let text = json::serialize::to_string_pretty(&doc.root)
                 .map_err(|e| encode(&path)(e.to_string()))?;
             let mut written = Vec::new();

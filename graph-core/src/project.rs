@@ -173,13 +173,21 @@ pub fn to_string(graph: &Graph) -> String {
     text
 }
 
+/// serde_json's message without its trailing " at line L column C" (the error says it first).
+fn strip_position(message: &str) -> String {
+    match message.rfind(" at line ") {
+        Some(i) => message[..i].to_string(),
+        None => message.to_string(),
+    }
+}
+
 /// Reads a project from text; `path` is only used in messages.
 pub fn from_str(text: &str, path: &str) -> Result<Loaded, ProjectError> {
     let doc: Json = serde_json::from_str(text).map_err(|e| ProjectError::Syntax {
         path: path.into(),
         line: e.line(),
         column: e.column(),
-        message: e.to_string(),
+        message: strip_position(&e.to_string()),
     })?;
     let bad = |message: &str| ProjectError::Format {
         path: path.into(),

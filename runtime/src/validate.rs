@@ -138,16 +138,17 @@ pub enum ValidateErrorKind {
 impl core::fmt::Display for ValidateError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         use ValidateErrorKind as K;
+        if let K::Decode(kind) = self.kind {
+            // The decode error names the byte itself.
+            return DecodeError {
+                offset: self.offset,
+                kind,
+            }
+            .fmt(f);
+        }
         write!(f, "byte {}: ", self.offset)?;
         match self.kind {
-            K::Decode(k) => write!(
-                f,
-                "{}",
-                DecodeError {
-                    offset: self.offset,
-                    kind: k
-                }
-            ),
+            K::Decode(_) => Ok(()),
             K::ProgramTooLong { len, limit } => {
                 write!(f, "program of {len} bytes exceeds the limit of {limit}")
             }

@@ -61,15 +61,17 @@ pub fn load_project(path: &Path) -> Result<Graph> {
 /// Compiles a loaded project; errors name the file and the node.
 pub fn compile_graph(path: &Path, graph: &Graph) -> Result<Compiled> {
     grotto_graph::compile(graph).map_err(|e| {
-        let what = e
-            .node()
-            .and_then(|n| graph.nodes.get(&n))
-            .map(|n| match &n.name {
-                Some(name) => format!(" ({} \"{name}\")", n.op),
-                None => format!(" ({})", n.op),
-            })
-            .unwrap_or_default();
-        CliError::at(path, format!("{e}{what}"))
+        let mut message = e.to_string();
+        if let Some(id) = e.node()
+            && let Some(node) = graph.nodes.get(&id)
+        {
+            let what = match &node.name {
+                Some(name) => format!("node {id} ({} \"{name}\")", node.op),
+                None => format!("node {id} ({})", node.op),
+            };
+            message = message.replacen(&format!("node {id}"), &what, 1);
+        }
+        CliError::at(path, message)
     })
 }
 
@@ -320,8 +322,13 @@ pub fn render(path: &Path, args: &RenderArgs) -> Result<()> {
 pub fn disasm(path: &Path) -> Result<()> {
     let bytes = read_limited(path, u64::from(Limits::default().max_program_bytes))?;
     let program = Program::decode(&bytes).map_err(|e| CliError::at(path, e))?;
+    // A program that decodes is listed even when it may not run (the listing is how one finds
+    // the fault); the status still says it is invalid.
     print!("{}", grotto_runtime::disasm::disassemble(&program));
-    Ok(())
+    program
+        .validate(&Limits::default())
+        .map(|_| ())
+        .map_err(|e| CliError::at(path, e))
 }
 
 #[derive(Clone, Copy, Debug)]

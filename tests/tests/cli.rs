@@ -1,0 +1,389 @@
+//! The `grotto` command line as a user meets it: the README's walkthrough, machine-readable
+//! summaries, and every error path with its exit status and its one-line message.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // reason: tests
+
+use std::path::Path;
+use std::process::Command;
+
+use grotto_tests::*;
+
+/// A user error: status 1, and exactly one line on stderr that starts `grotto: ` and contains
+/// every one of `needles`.
+fn user_error(o: &std::process::Output, needles: &[&str]) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(1), "status of {err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err:?}");
+    assert!(err.starts_with("grotto: "), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "{err:?} lacks {n:?}");
+    }
+}
+
+#[test]
+fn the_readme_walkthrough_compiles_inspects_renders_and_embeds_in_c() {
+    let dir = scratch("walkthrough");
+    let rock = root().join("samples/rock.json");
+    let gbc = dir.join("rock.gbc");
+    let line = ok(&grotto(&[&"compile", &rock, &"-o", &gbc]));
+    let bytes = std::fs::read(&gbc).unwrap();
+    assert!(line.contains(&format!("{} bytes", bytes.len())), "{line}");
+    assert!(line.contains("packed"), "{line}");
+
+    let info = ok(&grotto(&[&"info", &gbc]));
+    assert!(
+        info.contains(&format!("total: {} bytes", bytes.len())),
+        "{info}"
+    );
+    let info = ok(&grotto(&[&"info", &rock]));
+    assert!(
+        info.contains("midpoint") && info.contains("per class:"),
+        "{info}"
+    );
+    assert!(info.contains("albedo: 2D 256×256, 4 channels"), "{info}");
+
+    let out = dir.join("out");
+    ok(&grotto(&[
+        &"render",
+        &rock,
+        &"--out",
+        &out,
+        &"--size",
+        &"512",
+        &"--format",
+        &"png8",
+    ]));
+    let albedo = image::open(out.join("albedo.png")).unwrap();
+    assert_eq!((albedo.width(), albedo.height()), (512, 512));
+
+    let header = dir.join("rock.h");
+    ok(&grotto(&[
+        &"export-c",
+        &gbc,
+        &"-o",
+        &header,
+        &"--name",
+        &"rock",
+    ]));
+    // A C program that embeds the header and prints its size and an FNV-1a hash of the bytes.
+    let c = dir.join("embed.c");
+    std::fs::write(
+        &c,
+        "#include <stdio.h>\n#include \"rock.h\"\nint main(void) {\n  unsigned h = 2166136261u;\n  for (int i = 0; i < ROCK_SIZE; i++) h = (h ^ rock[i]) * 16777619u;\n  printf(\"%d %u\\n\", ROCK_SIZE, h);\n  return 0;\n}\n",
+    )
+    .unwrap();
+    let exe = dir.join("embed");
+    let cc = Command::new("cc")
+        .args(["-std=c99", "-Wall", "-Werror", "-o"])
+        .arg(&exe)
+        .arg(&c)
+        .output()
+        .expect("a C compiler (cc) is needed; Rust's linker is one");
+    assert!(
+        cc.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cc.stderr)
+    );
+    let printed = String::from_utf8(Command::new(&exe).output().unwrap().stdout).unwrap();
+    let mut h: u32 = 2166136261;
+    for b in &bytes {
+        h = (h ^ u32::from(*b)).wrapping_mul(16777619);
+    }
+    assert_eq!(printed.trim(), format!("{} {h}", bytes.len()));
+
+    // The Rust snippet compiles and holds the same bytes.
+    let snippet = dir.join("rock.rs");
+    ok(&grotto(&[&"export-rust", &gbc, &"-o", &snippet]));
+    let main = dir.join("main.rs");
+    std::fs::write(
+        &main,
+        "include!(\"rock.rs\");\nfn main() { let h = ROCK.iter().fold(2166136261u32, |h, b| (h ^ *b as u32).wrapping_mul(16777619)); println!(\"{} {h}\", ROCK.len()); }\n",
+    )
+    .unwrap();
+    let rustc = Command::new(std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into()))
+        .args(["--edition", "2024", "-o"])
+        .arg(dir.join("embed-rs"))
+        .arg(&main)
+        .output()
+        .unwrap();
+    assert!(
+        rustc.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rustc.stderr)
+    );
+    let printed =
+        String::from_utf8(Command::new(dir.join("embed-rs")).output().unwrap().stdout).unwrap();
+    assert_eq!(printed.trim(), format!("{} {h}", bytes.len()));
+
+    let text = ok(&grotto(&[&"disasm", &gbc]));
+    assert!(text.starts_with("; grotto bytecode v1"), "{text}");
+    assert!(text.contains("voronoi"), "{text}");
+}
+
+#[test]
+fn json_summaries_parse_and_agree_with_the_files() {
+    let dir = scratch("json");
+    let cave = root().join("samples/cave.json");
+    let gbc = dir.join("cave.gbc");
+    let c: serde_json::Value =
+        serde_json::from_str(&ok(&grotto(&[&"compile", &cave, &"-o", &gbc, &"--json"]))).unwrap();
+    assert_eq!(c["bytes"], std::fs::metadata(&gbc).unwrap().len());
+    assert!(c["packed_bytes"].as_u64().unwrap() > 0);
+
+    let i: serde_json::Value =
+        serde_json::from_str(&ok(&grotto(&[&"info", &cave, &"--json"]))).unwrap();
+    assert_eq!(i["bytes"], c["bytes"]);
+    let node_bytes: u64 = i["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n["bytes"].as_u64().unwrap())
+        .sum();
+    assert_eq!(
+        node_bytes + i["header_bytes"].as_u64().unwrap(),
+        i["bytes"].as_u64().unwrap()
+    );
+    let packed: i64 = i["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n["packed"].as_i64().unwrap())
+        .sum();
+    assert!(packed > 0 && packed as u64 <= i["packed_bytes"].as_u64().unwrap());
+
+    let r: serde_json::Value = serde_json::from_str(&ok(&grotto(&[
+        &"run",
+        &gbc,
+        &"--out",
+        &dir.join("run"),
+        &"--json",
+    ])))
+    .unwrap();
+    let outputs = r["outputs"].as_array().unwrap();
+    let mesh = outputs
+        .iter()
+        .find(|o| o["type"]["kind"] == "mesh")
+        .unwrap();
+    let tris = mesh["triangles"].as_u64().unwrap();
+    assert!(tris > 1000);
+    let from_info = i["outputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find_map(|o| o["triangles"].as_u64());
+    assert_eq!(
+        from_info,
+        Some(tris),
+        "info runs the program to count triangles"
+    );
+    for o in outputs {
+        for f in o["files"].as_array().unwrap() {
+            assert!(Path::new(f.as_str().unwrap()).is_file(), "{f}");
+        }
+    }
+
+    let r: serde_json::Value = serde_json::from_str(&ok(&grotto(&[
+        &"render",
+        &cave,
+        &"--out",
+        &dir.join("render"),
+        &"--json",
+        &"--format",
+        &"exr",
+    ])))
+    .unwrap();
+    assert_eq!(r["format"], "exr");
+    assert_eq!(r["outputs"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn missing_files_name_the_file() {
+    let dir = scratch("missing");
+    let nope = dir.join("nope.json");
+    let gbc = dir.join("nope.gbc");
+    let out = dir.join("out");
+    user_error(&grotto(&[&"compile", &nope, &"-o", &gbc]), &["nope.json"]);
+    user_error(&grotto(&[&"render", &nope, &"--out", &out]), &["nope.json"]);
+    user_error(&grotto(&[&"info", &nope]), &["nope.json"]);
+    user_error(&grotto(&[&"run", &gbc, &"--out", &out]), &["nope.gbc"]);
+    user_error(&grotto(&[&"disasm", &gbc]), &["nope.gbc"]);
+    user_error(
+        &grotto(&[&"export-c", &gbc, &"-o", &dir.join("x.h")]),
+        &["nope.gbc"],
+    );
+    assert!(!gbc.exists() && !out.exists());
+}
+
+#[test]
+fn garbage_projects_give_the_line_and_column() {
+    let dir = scratch("garbage-project");
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, "{\n  \"grotto\": 1,\n  \"nodes\": [ oops ]\n}\n").unwrap();
+    user_error(
+        &grotto(&[&"compile", &bad, &"-o", &dir.join("x.gbc")]),
+        &["bad.json:3:"],
+    );
+    user_error(&grotto(&[&"info", &bad]), &["bad.json:3:"]);
+    std::fs::write(&bad, [0xff, 0xfe, 0x00, 0x41]).unwrap();
+    user_error(
+        &grotto(&[&"render", &bad, &"--out", &dir.join("o")]),
+        &["bad.json:1:1", "UTF-8"],
+    );
+    std::fs::write(&bad, "").unwrap();
+    user_error(
+        &grotto(&[&"compile", &bad, &"-o", &dir.join("x.gbc")]),
+        &["bad.json"],
+    );
+    assert!(!dir.join("x.gbc").exists(), "nothing written on error");
+}
+
+#[test]
+fn invalid_graphs_name_the_node() {
+    let dir = scratch("invalid-graph");
+    let text = std::fs::read_to_string(root().join("samples/rock.json")).unwrap();
+    let mut doc: serde_json::Value = serde_json::from_str(&text).unwrap();
+    // Drop every link: the operators with inputs lose them.
+    doc["links"] = serde_json::json!([]);
+    let bad = dir.join("unlinked.json");
+    std::fs::write(&bad, doc.to_string()).unwrap();
+    let o = grotto(&[&"compile", &bad, &"-o", &dir.join("x.gbc")]);
+    user_error(&o, &["unlinked.json", "node", "not connected"]);
+}
+
+#[test]
+fn bad_bytecode_gives_the_byte_offset() {
+    let dir = scratch("bad-bytecode");
+    let gbc = dir.join("rock.gbc");
+    ok(&grotto(&[
+        &"compile",
+        &root().join("samples/rock.json"),
+        &"-o",
+        &gbc,
+    ]));
+    let bytes = std::fs::read(&gbc).unwrap();
+    let out = dir.join("out");
+
+    let garbage = dir.join("garbage.gbc");
+    std::fs::write(&garbage, b"hello, world").unwrap();
+    user_error(
+        &grotto(&[&"run", &garbage, &"--out", &out]),
+        &["garbage.gbc", "byte 0", "magic"],
+    );
+    user_error(&grotto(&[&"disasm", &garbage]), &["garbage.gbc", "byte 0"]);
+
+    let truncated = dir.join("truncated.gbc");
+    std::fs::write(&truncated, &bytes[..bytes.len() - 3]).unwrap();
+    for cmd in ["run", "info", "export-c", "disasm"] {
+        let o = match cmd {
+            "run" => grotto(&[&cmd, &truncated, &"--out", &out]),
+            "export-c" => grotto(&[&cmd, &truncated, &"-o", &dir.join("t.h")]),
+            _ => grotto(&[&cmd, &truncated]),
+        };
+        user_error(&o, &["truncated.gbc", "byte "]);
+    }
+    let mut wrong_version = bytes.clone();
+    wrong_version[3] = 9;
+    let v = dir.join("v9.gbc");
+    std::fs::write(&v, &wrong_version).unwrap();
+    user_error(
+        &grotto(&[&"run", &v, &"--out", &out]),
+        &["v9.gbc", "byte 3", "version 9"],
+    );
+    assert!(
+        !out.exists() && !dir.join("t.h").exists(),
+        "nothing written on error"
+    );
+    user_error(
+        &grotto(&[&"compile", &gbc, &"-o", &dir.join("again.gbc")]),
+        &["rock.gbc", "bytecode, not a project"],
+    );
+}
+
+#[test]
+fn bad_arguments_are_user_errors() {
+    let dir = scratch("bad-args");
+    let rock = root().join("samples/rock.json");
+    let out = dir.join("o");
+    user_error(
+        &grotto(&[&"render", &rock, &"--out", &out, &"--threads", &"0"]),
+        &["--threads"],
+    );
+    user_error(
+        &grotto(&[&"render", &rock, &"--out", &out, &"--size", &"0"]),
+        &["--size"],
+    );
+    user_error(
+        &grotto(&[&"render", &rock, &"--out", &out, &"--mesh-texture", &"nope"]),
+        &["rock.json", "nope"],
+    );
+    let o = grotto(&[&"render", &rock, &"--out", &out, &"--format", &"jpeg"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let o = grotto(&[&"frobnicate"]);
+    assert_eq!(o.status.code(), Some(1));
+    let o = grotto(&[&"--help"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stdout(&o).contains("render"));
+    let o = grotto(&[&"--version"]);
+    assert!(ok(&o).starts_with("grotto "));
+}
+
+#[test]
+fn no_input_makes_it_panic_abort_or_crash() {
+    // Random bytes and mutations of real files through every subcommand that reads them: the
+    // status is always 0 or 1 (never 101 for a panic, never a signal).
+    let dir = scratch("never-panics");
+    let gbc = dir.join("cave.gbc");
+    ok(&grotto(&[
+        &"compile",
+        &root().join("samples/cave.json"),
+        &"-o",
+        &gbc,
+    ]));
+    let program = std::fs::read(&gbc).unwrap();
+    let project = std::fs::read(root().join("samples/rock.json")).unwrap();
+    let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    };
+    let input = dir.join("input");
+    let out = dir.join("out");
+    for case in 0..120 {
+        let base = if case % 2 == 0 { &program } else { &project };
+        let mut bytes = base.clone();
+        match case % 3 {
+            0 => {
+                let n = (next() % 64) as usize;
+                bytes = (0..n).map(|_| next() as u8).collect();
+                if case % 4 == 0 {
+                    bytes.splice(0..0, *b"GRT\x01");
+                }
+            }
+            1 => {
+                for _ in 0..1 + next() % 4 {
+                    let i = (next() as usize) % bytes.len();
+                    bytes[i] = next() as u8;
+                }
+            }
+            _ => bytes.truncate((next() as usize) % bytes.len()),
+        }
+        std::fs::write(&input, &bytes).unwrap();
+        for cmd in ["run", "info", "disasm", "compile"] {
+            let o = match cmd {
+                "run" => grotto(&[&cmd, &input, &"--out", &out, &"--threads", &"2"]),
+                "compile" => grotto(&[&cmd, &input, &"-o", &dir.join("x.gbc")]),
+                "info" => grotto(&[&cmd, &"--no-run", &input]),
+                _ => grotto(&[&cmd, &input]),
+            };
+            let code = o.status.code();
+            assert!(
+                matches!(code, Some(0) | Some(1)),
+                "case {case} {cmd}: {code:?} {}\ninput {:02x?}",
+                stderr(&o),
+                bytes
+            );
+        }
+    }
+}
