@@ -330,3 +330,39 @@ fn gltf_with_bin_and_an_embedded_texture_passes_the_validator() {
         ));
     }
 }
+
+#[test]
+fn an_empty_mesh_and_a_mesh_with_its_own_uvs_pass_the_validator() {
+    use grotto_exporters::gltf::{Container, export_mesh};
+    use grotto_runtime::field::Mesh;
+    let out = scratch("validator-edge-cases");
+    let mut files = export_mesh(
+        &Mesh::default(),
+        &out.join("empty"),
+        None,
+        Container::Binary,
+    )
+    .unwrap();
+    let quad = Mesh {
+        positions: vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 0.0, 1.0],
+            [0.0, 0.0, 1.0],
+        ],
+        normals: vec![[0.0, 1.0, 0.0]; 4],
+        uvs: vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+        indices: vec![0, 2, 1, 0, 3, 2],
+    };
+    files.extend(export_mesh(&quad, &out.join("quad"), None, Container::Separate).unwrap());
+    files.retain(|f| f.extension().is_some_and(|e| e != "bin"));
+    for v in validate_gltf(&files) {
+        assert_eq!(
+            (v.errors, v.warnings),
+            (0, 0),
+            "{}: {:?}",
+            v.file,
+            v.messages
+        );
+    }
+}

@@ -156,7 +156,7 @@ struct Written {
 }
 
 fn run_program(program: &ValidatedProgram, threads: usize, quiet: bool) -> Result<Vec<Value>> {
-    let mut progress = Progress::new(quiet, "running");
+    let mut progress = Progress::new(quiet, program);
     let result = Executor::with_threads(threads).run_observed(program, &mut progress, None);
     progress.finish();
     result.map_err(|e| CliError(format!("{e}")))

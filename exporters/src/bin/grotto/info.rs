@@ -39,7 +39,7 @@ pub fn info(path: &Path, run: bool, json: bool) -> Result<()> {
     let map = size_map(&compiled);
     let program = &compiled.program;
     let triangles = if run && program.outputs().iter().any(|t| t.kind == Kind::Mesh) {
-        let mut progress = Progress::new(json, "counting triangles");
+        let mut progress = Progress::new(json, program);
         let values = grotto_runtime::Executor::with_threads(
             std::thread::available_parallelism().map_or(1, |n| n.get()),
         )
