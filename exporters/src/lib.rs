@@ -13,7 +13,6 @@ pub mod intro;
 pub mod render;
 pub mod texture;
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 pub use gltf::{Container, Material};
@@ -44,16 +43,11 @@ impl ExportError {
     }
 }
 
-/// Writes `bytes` to `path` atomically: into a temporary file beside it, synced, then renamed over
-/// `path`. A crash leaves either the old file or the new one.
+/// Writes `bytes` to `path` atomically (graph-core's [`grotto_graph::project::write_atomic`]): a
+/// crash leaves either the old file or the new one.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
-    let io = |source| ExportError::Io {
+    grotto_graph::project::write_atomic(path, bytes).map_err(|source| ExportError::Io {
         path: path.to_path_buf(),
         source,
-    };
-    let mut file = atomic_write_file::AtomicWriteFile::options()
-        .open(path)
-        .map_err(io)?;
-    file.write_all(bytes).map_err(io)?;
-    file.commit().map_err(io)
+    })
 }

@@ -398,15 +398,18 @@ pub fn load(path: &Path) -> Result<Loaded, ProjectError> {
 
 /// Saves atomically: the file on disk is the old project or the new one, never a mix.
 pub fn save(graph: &Graph, path: &Path) -> Result<(), ProjectError> {
-    use std::io::Write;
-    let name = path.display().to_string();
-    let io = |source| ProjectError::Io {
-        path: name.clone(),
+    write_atomic(path, to_string(graph).as_bytes()).map_err(|source| ProjectError::Io {
+        path: path.display().to_string(),
         source,
-    };
-    let mut file = atomic_write_file::AtomicWriteFile::options()
-        .open(path)
-        .map_err(io)?;
-    file.write_all(to_string(graph).as_bytes()).map_err(io)?;
-    file.commit().map_err(io)
+    })
+}
+
+/// Writes `bytes` to `path` atomically: into a temporary file beside it, synced, then renamed
+/// over `path`. A crash leaves either the old file or the new one. Every file Grotto writes goes
+/// through here (projects, and the exporters' images, meshes and programs).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let mut file = atomic_write_file::AtomicWriteFile::options().open(path)?;
+    file.write_all(bytes)?;
+    file.commit()
 }

@@ -60,10 +60,19 @@ pub fn info(path: &Path, run: bool, json: bool) -> Result<()> {
         c.1 += r.packed;
         c.2 += 1;
     }
+    let report = Report {
+        path,
+        rows: &rows,
+        classes: &classes,
+        map: &map,
+        program,
+        names: &names,
+        triangles: &triangles,
+    };
     if json {
-        print_json(path, &rows, &classes, &map, program, &names, &triangles);
+        print_json(&report);
     } else {
-        print_text(path, &rows, &classes, &map, program, &names, &triangles);
+        print_text(&report);
     }
     Ok(())
 }
@@ -165,21 +174,38 @@ fn program_rows(path: &Path) -> Result<(Compiled, Vec<Row>, Vec<String>)> {
     Ok((compiled, rows, names))
 }
 
-fn print_text(
-    path: &Path,
-    rows: &[Row],
-    classes: &BTreeMap<&str, (u32, i64, u32)>,
-    map: &grotto_graph::SizeMap,
-    program: &ValidatedProgram,
-    names: &[String],
-    triangles: &[Option<(usize, usize)>],
-) {
+/// Everything `info` prints.
+struct Report<'a> {
+    path: &'a Path,
+    rows: &'a [Row],
+    classes: &'a BTreeMap<&'a str, (u32, i64, u32)>,
+    map: &'a grotto_graph::SizeMap,
+    program: &'a ValidatedProgram,
+    names: &'a [String],
+    triangles: &'a [Option<(usize, usize)>],
+}
+
+fn print_text(report: &Report<'_>) {
+    let Report {
+        path,
+        rows,
+        classes,
+        map,
+        program,
+        names,
+        triangles,
+    } = *report;
     let mut s = String::new();
     let _ = writeln!(s, "{}", path.display());
+    let (unit, what) = if rows.first().is_some_and(|r| r.id.starts_with("#0")) {
+        ("instr", "instruction")
+    } else {
+        ("node", "operator")
+    };
     let _ = writeln!(
         s,
         "{:>6}  {:<32} {:<10} {:>6} {:>7}",
-        "node", "operator", "class", "bytes", "packed"
+        unit, what, "class", "bytes", "packed"
     );
     for r in rows {
         let _ = writeln!(
@@ -215,15 +241,16 @@ fn print_text(
     print!("{s}");
 }
 
-fn print_json(
-    path: &Path,
-    rows: &[Row],
-    classes: &BTreeMap<&str, (u32, i64, u32)>,
-    map: &grotto_graph::SizeMap,
-    program: &ValidatedProgram,
-    names: &[String],
-    triangles: &[Option<(usize, usize)>],
-) {
+fn print_json(report: &Report<'_>) {
+    let Report {
+        path,
+        rows,
+        classes,
+        map,
+        program,
+        names,
+        triangles,
+    } = *report;
     let doc = serde_json::json!({
         "file": path.display().to_string(),
         "nodes": rows.iter().map(|r| serde_json::json!({
