@@ -1,0 +1,850 @@
+//! The editor application: layout, shortcuts, menus, and the loop that turns UI actions into
+//! graph edits and graph revisions into evaluation jobs.
+//!
+//! Layout: menu bar on top, status bar (messages, byte budget) at the bottom, the node canvas in
+//! the middle, and on the right the viewer (2D and 3D tabs) above the inspector. [`EditorApp::ui`]
+//! is the whole UI for one frame; the eframe glue in `main.rs` and the UI tests both call it.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use egui::{Color32, Key, Modifiers, Pos2, Ui};
+use grotto_graph::{Edit, Graph, NodeId};
+
+use crate::add_menu::{AddMenu, Filter};
+use crate::canvas::Canvas;
+use crate::clipboard;
+use crate::document::Document;
+use crate::export::{self, ExportKind};
+use crate::feedback::{BUDGET_BYTES, Feedback};
+use crate::files::{self, Autosave, PathDialog, Purpose};
+use crate::inspector;
+use crate::mesh_tab;
+use crate::viewer2d::Viewer2d;
+use crate::worker::Worker;
+
+/// The viewer panel's tabs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ViewTab {
+    TwoD,
+    /// The 3D viewer's place (see `mesh_tab.rs`).
+    ThreeD,
+}
+
+/// Something that would discard unsaved changes, waiting for the user's answer.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Pending {
+    New,
+    Open(PathBuf),
+    Quit,
+}
+
+/// A message in the status bar.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Status {
+    pub text: String,
+    pub error: bool,
+}
+
+/// The whole editor.
+pub struct EditorApp {
+    pub doc: Document,
+    pub canvas: Canvas,
+    pub feedback: Feedback,
+    pub worker: Worker,
+    /// The last job sent: (document epoch, revision, focus).
+    submitted: Option<(u64, u64, Option<NodeId>)>,
+    /// Bumped when the document is replaced.
+    epoch: u64,
+    /// The job counter (reports carry it).
+    job: u64,
+    /// The node in the viewer and the inspector.
+    pub viewed: Option<NodeId>,
+    pub viewer2d: Viewer2d,
+    pub tab: ViewTab,
+    /// The Space/Tab add-node popup and where it opened (screen).
+    pub add_popup: Option<(AddMenu, Pos2)>,
+    /// Drags and typing between two presses are one gesture (one undo step).
+    gesture: u64,
+    dice: u64,
+    pub status: Option<Status>,
+    pub dialog: Option<PathDialog>,
+    pub recent: Vec<PathBuf>,
+    pub autosave: Autosave,
+    pub recovery_offer: Option<PathBuf>,
+    pub pending: Option<Pending>,
+    /// The user agreed to quit with unsaved changes.
+    allow_close: bool,
+    last_title: String,
+    /// The last selection seen on the canvas.
+    pub selection: Vec<NodeId>,
+}
+
+impl std::fmt::Debug for EditorApp {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("EditorApp")
+            .field("doc", &self.doc)
+            .field("viewed", &self.viewed)
+            .finish()
+    }
+}
+
+impl EditorApp {
+    /// An editor on `doc`, autosaving to `autosave` (`None` = off).
+    pub fn new(doc: Document, autosave: Option<PathBuf>) -> Self {
+        let dice = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0x9e37_79b9, |d| d.as_nanos() as u64);
+        let autosave = Autosave::new(autosave);
+        let recovery_offer = autosave.pending_recovery();
+        let mut app = EditorApp {
+            doc,
+            canvas: Canvas::default(),
+            feedback: Feedback::default(),
+            worker: Worker::start(),
+            submitted: None,
+            epoch: 0,
+            job: 0,
+            viewed: None,
+            viewer2d: Viewer2d::default(),
+            tab: ViewTab::TwoD,
+            add_popup: None,
+            gesture: 0,
+            dice,
+            status: None,
+            dialog: None,
+            recent: Vec::new(),
+            autosave,
+            recovery_offer,
+            pending: None,
+            allow_close: false,
+            last_title: String::new(),
+            selection: Vec::new(),
+        };
+        app.view_first_output();
+        app
+    }
+
+    /// The starter sample with autosave off (tests, benchmarks).
+    pub fn starter() -> Self {
+        Self::new(Document::starter(), None)
+    }
+
+    fn view_first_output(&mut self) {
+        self.viewed = self
+            .doc
+            .graph
+            .outputs
+            .first()
+            .map(|o| o.node)
+            .or_else(|| self.doc.graph.nodes.keys().last().copied());
+    }
+
+    /// Replaces the document (New, Open, Recover).
+    pub fn replace_document(&mut self, doc: Document) {
+        self.doc = doc;
+        self.epoch += 1;
+        self.canvas.reset();
+        self.feedback.clear(self.job + 1);
+        self.submitted = None;
+        self.view_first_output();
+        self.selection.clear();
+        if !self.doc.warnings.is_empty() {
+            let text = self.doc.warnings.join("; ");
+            self.set_status(text, true);
+        }
+    }
+
+    pub fn set_status(&mut self, text: impl Into<String>, error: bool) {
+        self.status = Some(Status {
+            text: text.into(),
+            error,
+        });
+    }
+
+    /// Applies an edit through the history; a refused edit is reported, never a crash.
+    pub fn apply(&mut self, edit: Edit, gesture: bool) {
+        let result = if gesture {
+            self.doc.apply_gesture(edit, self.gesture)
+        } else {
+            self.doc.apply(edit)
+        };
+        if let Err(e) = result {
+            self.set_status(format!("edit refused: {e}"), true);
+        }
+    }
+
+    pub fn undo(&mut self) {
+        if !self.doc.undo() {
+            self.set_status("nothing to undo", false);
+        }
+    }
+
+    pub fn redo(&mut self) {
+        if !self.doc.redo() {
+            self.set_status("nothing to redo", false);
+        }
+    }
+
+    /// Opens a project; errors go to the status bar.
+    pub fn open(&mut self, path: PathBuf) {
+        match Document::open(&path) {
+            Ok(doc) => {
+                files::remember(&mut self.recent, &path);
+                self.replace_document(doc);
+                if self.status.as_ref().is_none_or(|s| !s.error) {
+                    self.set_status(format!("opened {}", path.display()), false);
+                }
+            }
+            Err(e) => self.set_status(format!("could not open: {e}"), true),
+        }
+    }
+
+    /// Saves to `path`; errors go to the status bar.
+    pub fn save_as(&mut self, path: PathBuf) -> bool {
+        match self.doc.save_as(&path) {
+            Ok(()) => {
+                files::remember(&mut self.recent, &path);
+                self.autosave.clear();
+                self.set_status(format!("saved {}", path.display()), false);
+                true
+            }
+            Err(e) => {
+                self.set_status(format!("could not save: {e}"), true);
+                false
+            }
+        }
+    }
+
+    /// Save, or Save As when the document has no file yet.
+    pub fn save(&mut self) -> bool {
+        match self.doc.path.clone() {
+            Some(p) => self.save_as(p),
+            None => {
+                self.dialog = Some(PathDialog::new(
+                    Purpose::SaveAs,
+                    default_path("untitled.json"),
+                ));
+                false
+            }
+        }
+    }
+
+    /// New, Open or Quit, asking first if there are unsaved changes.
+    pub fn request(&mut self, what: Pending, ctx: &egui::Context) {
+        if self.doc.is_dirty() {
+            self.pending = Some(what);
+        } else {
+            self.perform(what, ctx);
+        }
+    }
+
+    fn perform(&mut self, what: Pending, ctx: &egui::Context) {
+        match what {
+            Pending::New => {
+                self.replace_document(Document::new(Graph::new()));
+                self.autosave.clear();
+            }
+            Pending::Open(p) => self.open(p),
+            Pending::Quit => {
+                self.allow_close = true;
+                self.autosave.clear();
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+        }
+    }
+
+    /// Deletes nodes (one undo step).
+    pub fn delete(&mut self, nodes: &[NodeId]) {
+        let edits: Vec<Edit> = nodes
+            .iter()
+            .filter(|n| self.doc.graph.nodes.contains_key(n))
+            .map(|id| Edit::RemoveNode { id: *id })
+            .collect();
+        if !edits.is_empty() {
+            self.apply(Edit::Batch(edits), false);
+        }
+    }
+
+    /// Duplicates nodes with the links between them (one undo step).
+    pub fn duplicate(&mut self, nodes: &[NodeId]) {
+        let text = clipboard::copy_text(&self.doc.graph, nodes);
+        self.paste(&text);
+    }
+
+    /// Pastes project text (one undo step); errors go to the status bar.
+    pub fn paste(&mut self, text: &str) {
+        match clipboard::paste_edit(&self.doc.graph, text, [40.0, 40.0]) {
+            Ok((edit, ids)) => {
+                self.apply(edit, false);
+                if let Some(first) = ids.first() {
+                    self.viewed = Some(*first);
+                }
+            }
+            Err(e) => self.set_status(format!("paste: {e}"), true),
+        }
+    }
+
+    /// Adds a node of operator `op` at a graph position (one undo step).
+    pub fn add_node(&mut self, op: &str, at: Pos2) -> NodeId {
+        let id = self.doc.graph.next_id();
+        self.apply(
+            Edit::AddNode {
+                id: Some(id),
+                node: grotto_graph::Node::new(op).at(at.x.round(), at.y.round()),
+            },
+            false,
+        );
+        self.viewed = Some(id);
+        id
+    }
+
+    /// Sends the graph to the worker if it changed. Never waits.
+    fn submit(&mut self) {
+        let key = (self.epoch, self.doc.revision(), self.viewed);
+        if self.submitted == Some(key) {
+            return;
+        }
+        // Only the focus changed: the cache answers everything else, but the focus goes first.
+        self.submitted = Some(key);
+        self.job += 1;
+        self.worker
+            .submit(self.job, Arc::new(self.doc.graph.clone()), self.viewed);
+    }
+
+    /// Blocks until the worker has evaluated the current graph and takes in its results (tests and
+    /// benchmarks; the UI itself never waits).
+    pub fn settle(&mut self, ctx: &egui::Context) {
+        self.submit();
+        self.worker.wait_idle(std::time::Duration::from_secs(120));
+        let reports = self.worker.drain();
+        self.feedback.absorb(ctx, reports);
+    }
+
+    /// The whole UI for one frame.
+    pub fn ui(&mut self, ui: &mut Ui) {
+        let ctx = ui.ctx().clone();
+        let reports = self.worker.drain();
+        if !reports.is_empty() {
+            self.feedback.absorb(&ctx, reports);
+        }
+        if ctx.input(|i| i.pointer.any_pressed() || i.key_pressed(Key::Enter)) {
+            self.gesture += 1;
+        }
+        self.close_request(&ctx);
+        self.shortcuts(&ctx);
+
+        egui::Panel::top("menu").show(ui, |ui| self.menu_bar(ui));
+        egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
+        egui::Panel::right("side")
+            .resizable(true)
+            .default_size(380.0)
+            .min_size(260.0)
+            .show(ui, |ui| self.side_panel(ui));
+        egui::CentralPanel::default_margins().show(ui, |ui| self.canvas_ui(ui));
+
+        self.add_popup_ui(&ctx);
+        self.dialogs(&ctx);
+
+        // Feedback for nodes that are gone.
+        let graph = &self.doc.graph;
+        self.feedback.retain(|id| graph.nodes.contains_key(id));
+        if self
+            .viewed
+            .is_some_and(|v| !self.doc.graph.nodes.contains_key(&v))
+        {
+            self.viewed = None;
+        }
+        self.submit();
+        if let Some(msg) = self.autosave.tick(ctx.input(|i| i.time), &self.doc) {
+            self.set_status(msg, true);
+        }
+        let title = self.doc.title();
+        if title != self.last_title {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.last_title = title;
+        }
+        if self.worker.busy() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(30));
+        } else if self.doc.is_dirty() && self.autosave.path.is_some() {
+            ctx.request_repaint_after(std::time::Duration::from_secs(5));
+        }
+    }
+
+    fn close_request(&mut self, ctx: &egui::Context) {
+        if ctx.input(|i| i.viewport().close_requested()) && !self.allow_close {
+            if self.doc.is_dirty() {
+                ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+                self.pending = Some(Pending::Quit);
+            } else {
+                self.autosave.clear();
+            }
+        }
+    }
+
+    fn shortcuts(&mut self, ctx: &egui::Context) {
+        let typing = ctx.egui_wants_keyboard_input();
+        let cmd = Modifiers::COMMAND;
+        let cmd_shift = Modifiers::COMMAND | Modifiers::SHIFT;
+        let (redo, undo, save, save_as, open, new, dup) = ctx.input_mut(|i| {
+            (
+                i.consume_key(cmd_shift, Key::Z) || i.consume_key(cmd, Key::Y),
+                i.consume_key(cmd, Key::Z),
+                i.consume_key(cmd, Key::S),
+                i.consume_key(cmd_shift, Key::S),
+                i.consume_key(cmd, Key::O),
+                i.consume_key(cmd, Key::N),
+                i.consume_key(cmd, Key::D),
+            )
+        });
+        // Text fields keep their own undo and clipboard.
+        if !typing {
+            if redo {
+                self.redo();
+            } else if undo {
+                self.undo();
+            }
+        }
+        if save_as {
+            self.dialog = Some(PathDialog::new(Purpose::SaveAs, self.suggested_path()));
+        } else if save {
+            self.save();
+        }
+        if open {
+            self.dialog = Some(PathDialog::new(Purpose::Open, self.suggested_path()));
+        }
+        if new {
+            self.request(Pending::New, ctx);
+        }
+        if typing || self.dialog.is_some() || self.add_popup.is_some() {
+            return;
+        }
+        if dup {
+            let sel = self.selection.clone();
+            self.duplicate(&sel);
+        }
+        let (delete, frame, add) = ctx.input_mut(|i| {
+            (
+                i.consume_key(Modifiers::NONE, Key::Delete)
+                    || i.consume_key(Modifiers::NONE, Key::Backspace),
+                i.consume_key(Modifiers::NONE, Key::F),
+                i.consume_key(Modifiers::NONE, Key::Space)
+                    || i.consume_key(Modifiers::NONE, Key::Tab),
+            )
+        });
+        if delete {
+            let sel = self.selection.clone();
+            self.delete(&sel);
+        }
+        if frame {
+            self.canvas.frame_all();
+        }
+        if add {
+            let pos = ctx
+                .input(|i| i.pointer.latest_pos())
+                .filter(|p| self.canvas.rect.contains(*p))
+                .unwrap_or_else(|| self.canvas.rect.center());
+            self.add_popup = Some((AddMenu::new(Filter::All), pos));
+        }
+        // Copy, cut and paste arrive as events (the platform's clipboard).
+        let events = ctx.input(|i| i.events.clone());
+        for e in events {
+            match e {
+                egui::Event::Copy | egui::Event::Cut => {
+                    if self.selection.is_empty() {
+                        continue;
+                    }
+                    let text = clipboard::copy_text(&self.doc.graph, &self.selection);
+                    ctx.copy_text(text);
+                    if e == egui::Event::Cut {
+                        let sel = self.selection.clone();
+                        self.delete(&sel);
+                    }
+                }
+                egui::Event::Paste(text) => self.paste(&text),
+                _ => {}
+            }
+        }
+    }
+
+    fn suggested_path(&self) -> String {
+        self.doc.path.as_ref().map_or_else(
+            || default_path("untitled.json"),
+            |p| p.display().to_string(),
+        )
+    }
+
+    fn menu_bar(&mut self, ui: &mut Ui) {
+        let ctx = ui.ctx().clone();
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("New").clicked() {
+                    self.request(Pending::New, &ctx);
+                }
+                if ui.button("Open…").clicked() {
+                    self.dialog = Some(PathDialog::new(Purpose::Open, self.suggested_path()));
+                }
+                ui.menu_button("Open recent", |ui| {
+                    if self.recent.is_empty() {
+                        ui.weak("No recent files");
+                    }
+                    for p in self.recent.clone() {
+                        if ui.button(p.display().to_string()).clicked() {
+                            self.request(Pending::Open(p), &ctx);
+                        }
+                    }
+                });
+                if ui.button("Save").clicked() {
+                    self.save();
+                }
+                if ui.button("Save As…").clicked() {
+                    self.dialog = Some(PathDialog::new(Purpose::SaveAs, self.suggested_path()));
+                }
+                ui.separator();
+                if ui.button("Quit").clicked() {
+                    self.request(Pending::Quit, &ctx);
+                }
+            });
+            ui.menu_button("Edit", |ui| {
+                if ui
+                    .add_enabled(self.doc.history.can_undo(), egui::Button::new("Undo"))
+                    .clicked()
+                {
+                    self.undo();
+                }
+                if ui
+                    .add_enabled(self.doc.history.can_redo(), egui::Button::new("Redo"))
+                    .clicked()
+                {
+                    self.redo();
+                }
+                ui.separator();
+                let has_sel = !self.selection.is_empty();
+                if ui
+                    .add_enabled(has_sel, egui::Button::new("Duplicate"))
+                    .clicked()
+                {
+                    let sel = self.selection.clone();
+                    self.duplicate(&sel);
+                }
+                if ui
+                    .add_enabled(has_sel, egui::Button::new("Delete"))
+                    .clicked()
+                {
+                    let sel = self.selection.clone();
+                    self.delete(&sel);
+                }
+                if ui
+                    .add_enabled(has_sel, egui::Button::new("Copy as text"))
+                    .clicked()
+                {
+                    ctx.copy_text(clipboard::copy_text(&self.doc.graph, &self.selection));
+                }
+                if ui.button("Add node…").clicked() {
+                    self.add_popup = Some((AddMenu::new(Filter::All), self.canvas.rect.center()));
+                }
+                if ui.button("Frame all").clicked() {
+                    self.canvas.frame_all();
+                }
+            });
+            ui.menu_button("Export", |ui| {
+                for kind in ExportKind::ALL {
+                    let enabled = !kind.needs_node() || self.viewed.is_some();
+                    if ui
+                        .add_enabled(enabled, egui::Button::new(kind.label()))
+                        .clicked()
+                    {
+                        let stem = self
+                            .doc
+                            .path
+                            .as_ref()
+                            .and_then(|p| p.file_stem())
+                            .map_or_else(
+                                || "untitled".to_string(),
+                                |s| s.to_string_lossy().into_owned(),
+                            );
+                        let name = format!("{stem}.{}", kind.extension());
+                        self.dialog =
+                            Some(PathDialog::new(Purpose::Export(kind), default_path(&name)));
+                    }
+                }
+            });
+            ui.menu_button("Help", |ui| {
+                ui.label("Space / Tab: add node · Delete: delete · F: frame all");
+                ui.label("Ctrl+C / Ctrl+V: copy / paste as text · Ctrl+D: duplicate");
+                ui.label("Ctrl+Z / Ctrl+Shift+Z: undo / redo · Ctrl+S: save");
+                ui.label("Shift+drag: box select · drag from a pin into space: compatible nodes");
+            });
+        });
+    }
+
+    fn status_bar(&mut self, ui: &mut Ui) {
+        ui.horizontal(|ui| {
+            if let Some(s) = &self.status {
+                let colour = if s.error {
+                    Color32::from_rgb(235, 110, 90)
+                } else {
+                    ui.visuals().text_color()
+                };
+                ui.colored_label(colour, &s.text);
+            }
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                if self.worker.busy() {
+                    ui.spinner();
+                }
+                match (&self.feedback.sizes, &self.feedback.sizes_error) {
+                    (Some(s), _) => {
+                        let share = f64::from(s.total_packed) / f64::from(BUDGET_BYTES);
+                        let colour = if share < 0.5 {
+                            Color32::from_rgb(110, 200, 110)
+                        } else if share < 0.9 {
+                            Color32::from_rgb(220, 200, 90)
+                        } else {
+                            Color32::from_rgb(235, 110, 90)
+                        };
+                        ui.colored_label(
+                            colour,
+                            format!(
+                                "Outputs: {} B raw · {} B packed of {} KB ({:.2} %)",
+                                s.total_raw,
+                                s.total_packed,
+                                BUDGET_BYTES / 1024,
+                                share * 100.0
+                            ),
+                        )
+                        .on_hover_text("Bytecode of the graph's outputs, raw and LZMA-packed, against a 64 KB intro");
+                    }
+                    (None, Some(e)) => {
+                        ui.colored_label(Color32::from_rgb(235, 110, 90), format!("Graph: {e}"));
+                    }
+                    (None, None) => {}
+                }
+                ui.weak(format!("{} nodes", self.doc.graph.nodes.len()));
+            });
+        });
+    }
+
+    fn side_panel(&mut self, ui: &mut Ui) {
+        ui.horizontal(|ui| {
+            ui.selectable_value(&mut self.tab, ViewTab::TwoD, "2D");
+            ui.selectable_value(&mut self.tab, ViewTab::ThreeD, "3D");
+            if let Some(v) = self.viewed {
+                ui.weak(format!("viewing {v}"));
+            }
+        });
+        let value = self
+            .viewed
+            .and_then(|v| self.feedback.node(v))
+            .and_then(|f| f.value.clone());
+        let viewer_height = (ui.available_height() * 0.5).max(200.0);
+        ui.allocate_ui(egui::vec2(ui.available_width(), viewer_height), |ui| {
+            ui.set_min_height(viewer_height);
+            match self.tab {
+                ViewTab::TwoD => self.viewer2d.ui(ui, value.as_ref()),
+                ViewTab::ThreeD => mesh_tab::ui(ui, value.as_deref()),
+            }
+        });
+        ui.separator();
+        egui::ScrollArea::vertical()
+            .id_salt("inspector")
+            .show(ui, |ui| {
+                let edits = match self.viewed {
+                    Some(id) => inspector::node_ui(ui, &self.doc.graph, id, &mut self.dice),
+                    None => inspector::graph_ui(ui, &self.doc.graph),
+                };
+                for (edit, gesture) in edits {
+                    self.apply(edit, gesture);
+                }
+            });
+    }
+
+    fn canvas_ui(&mut self, ui: &mut Ui) {
+        self.canvas.sync(&self.doc.graph, self.doc.revision());
+        let out = self.canvas.show(ui, &self.doc.graph, &self.feedback);
+        let selection = self.canvas.selection(ui.ctx());
+        if selection != self.selection {
+            if let [one] = selection.as_slice() {
+                self.viewed = Some(*one);
+            }
+            self.selection = selection;
+        }
+        if let Some(v) = out.view {
+            self.viewed = Some(v);
+        }
+        for e in out.edits {
+            // Adding a node through a menu views it.
+            if let Edit::Batch(list) = &e
+                && let Some(Edit::AddNode { id: Some(id), .. }) = list.first()
+            {
+                self.viewed = Some(*id);
+            }
+            self.apply(e, false);
+        }
+        if !out.delete.is_empty() {
+            self.delete(&out.delete);
+        }
+        if !out.duplicate.is_empty() {
+            self.duplicate(&out.duplicate);
+        }
+        if self.doc.graph.nodes.is_empty() {
+            ui.centered_and_justified(|ui| {
+                ui.weak("Press Space or Tab to add a node");
+            });
+        }
+    }
+
+    fn add_popup_ui(&mut self, ctx: &egui::Context) {
+        let Some((menu, pos)) = &mut self.add_popup else {
+            return;
+        };
+        let pos = *pos;
+        let mut picked = None;
+        let mut close = ctx.input(|i| i.key_pressed(Key::Escape));
+        let area = egui::Area::new(egui::Id::new("add-popup"))
+            .fixed_pos(pos)
+            .order(egui::Order::Foreground)
+            .show(ctx, |ui| {
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.label("Add node");
+                    picked = menu.ui(ui);
+                });
+            });
+        if ctx.input(|i| i.pointer.any_pressed())
+            && let Some(p) = ctx.input(|i| i.pointer.interact_pos())
+            && !area.response.rect.contains(p)
+        {
+            close = true;
+        }
+        if let Some(op) = picked {
+            let at = self.canvas.to_graph(pos);
+            self.add_node(op, at);
+            close = true;
+        }
+        if close {
+            self.add_popup = None;
+        }
+    }
+
+    fn dialogs(&mut self, ctx: &egui::Context) {
+        if let Some(dialog) = &mut self.dialog
+            && let Some(result) = dialog.ui(ctx)
+        {
+            let purpose = dialog.purpose;
+            self.dialog = None;
+            if let Some(path) = result {
+                match purpose {
+                    Purpose::Open => self.request(Pending::Open(path), ctx),
+                    Purpose::SaveAs => {
+                        if self.save_as(path) && self.pending == Some(Pending::Quit) {
+                            self.perform(Pending::Quit, ctx);
+                        }
+                    }
+                    Purpose::Export(kind) => self.export(kind, &path),
+                }
+            }
+        }
+        if let Some(path) = self.recovery_offer.clone() {
+            let modal = egui::Modal::new(egui::Id::new("recover")).show(ctx, |ui| {
+                ui.heading("Recover unsaved work?");
+                ui.label(format!(
+                    "The last session ended with unsaved changes, autosaved to {}.",
+                    path.display()
+                ));
+                ui.horizontal(|ui| {
+                    if ui.button("Recover").clicked() {
+                        match Document::open(&path) {
+                            Ok(mut doc) => {
+                                doc.path = None;
+                                doc.mark_dirty();
+                                self.replace_document(doc);
+                                self.set_status(
+                                    "recovered the autosave; save it to keep it",
+                                    false,
+                                );
+                            }
+                            Err(e) => self.set_status(format!("could not recover: {e}"), true),
+                        }
+                        self.recovery_offer = None;
+                    }
+                    if ui.button("Discard").clicked() {
+                        self.autosave.clear();
+                        self.recovery_offer = None;
+                    }
+                });
+            });
+            let _ = modal;
+        }
+        if let Some(what) = self.pending.clone()
+            && self.dialog.is_none()
+        {
+            let mut answer = None;
+            egui::Modal::new(egui::Id::new("unsaved")).show(ctx, |ui| {
+                ui.heading("Unsaved changes");
+                ui.label(format!("{} has unsaved changes.", self.doc.title()));
+                ui.horizontal(|ui| {
+                    if ui.button("Save").clicked() {
+                        answer = Some(0);
+                    }
+                    if ui.button("Discard").clicked() {
+                        answer = Some(1);
+                    }
+                    if ui.button("Cancel").clicked() {
+                        answer = Some(2);
+                    }
+                });
+            });
+            match answer {
+                Some(0) => {
+                    if self.save() {
+                        self.pending = None;
+                        self.perform(what, ctx);
+                    }
+                    // No file yet: the Save As dialog is open and quits after saving.
+                }
+                Some(1) => {
+                    self.pending = None;
+                    self.autosave.clear();
+                    self.perform(what, ctx);
+                }
+                Some(_) => self.pending = None,
+                None => {}
+            }
+        }
+    }
+
+    /// Runs an export; the result goes to the status bar.
+    pub fn export(&mut self, kind: ExportKind, path: &std::path::Path) {
+        match export::export(kind, &self.doc.graph, self.viewed, path) {
+            Ok(msg) => self.set_status(msg, false),
+            Err(e) => self.set_status(format!("export failed: {e}"), true),
+        }
+    }
+
+    /// Recent files as stored by eframe.
+    pub fn load_recent(&mut self, storage: Option<&dyn eframe::Storage>) {
+        if let Some(r) =
+            storage.and_then(|s| eframe::get_value::<Vec<PathBuf>>(s, files::RECENT_KEY))
+        {
+            self.recent = r;
+        }
+    }
+}
+
+impl eframe::App for EditorApp {
+    fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+        EditorApp::ui(self, ui);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, files::RECENT_KEY, &self.recent);
+    }
+}
+
+/// A path in the current folder.
+fn default_path(name: &str) -> String {
+    std::env::current_dir()
+        .map(|d| d.join(name))
+        .unwrap_or_else(|_| PathBuf::from(name))
+        .display()
+        .to_string()
+}
