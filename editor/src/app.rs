@@ -78,6 +78,8 @@ pub struct EditorApp {
     last_title: String,
     /// The last selection seen on the canvas.
     pub selection: Vec<NodeId>,
+    /// Whether the canvas was framed again once the first results (which widen nodes) arrived.
+    framed_after_eval: bool,
 }
 
 impl std::fmt::Debug for EditorApp {
@@ -120,6 +122,7 @@ impl EditorApp {
             allow_close: false,
             last_title: String::new(),
             selection: Vec::new(),
+            framed_after_eval: false,
         };
         app.view_first_output();
         app
@@ -149,6 +152,7 @@ impl EditorApp {
         self.submitted = None;
         self.view_first_output();
         self.selection.clear();
+        self.framed_after_eval = false;
         if !self.doc.warnings.is_empty() {
             let text = self.doc.warnings.join("; ");
             self.set_status(text, true);
@@ -327,6 +331,10 @@ impl EditorApp {
         let reports = self.worker.drain();
         if !reports.is_empty() {
             self.feedback.absorb(&ctx, reports);
+        }
+        if !self.framed_after_eval && self.feedback.finished_revision.is_some() {
+            self.framed_after_eval = true;
+            self.canvas.frame_all();
         }
         if ctx.input(|i| i.pointer.any_pressed() || i.key_pressed(Key::Enter)) {
             self.gesture += 1;
@@ -640,7 +648,13 @@ impl EditorApp {
         ui.allocate_ui(egui::vec2(ui.available_width(), viewer_height), |ui| {
             ui.set_min_height(viewer_height);
             match self.tab {
-                ViewTab::TwoD => self.viewer2d.ui(ui, value.as_ref()),
+                ViewTab::TwoD => {
+                    let error = self
+                        .viewed
+                        .and_then(|v| self.feedback.node(v))
+                        .and_then(|f| f.error.clone());
+                    self.viewer2d.ui(ui, value.as_ref(), error.as_deref());
+                }
                 ViewTab::ThreeD => mesh_tab::ui(ui, value.as_deref()),
             }
         });

@@ -20,6 +20,12 @@ use grotto_runtime::Kind;
 use crate::add_menu::{AddMenu, Filter};
 use crate::feedback::{Feedback, bytes_colour, format_seconds, time_colour};
 
+/// How far inside the node's rectangle snarl draws its pins, in points.
+const PIN_INSET: f32 = 11.0;
+
+/// Thumbnail size on a node, in points.
+const THUMB_ON_NODE: f32 = 64.0;
+
 /// The snarl widget's id, so the selection can be read back.
 pub fn snarl_id() -> Id {
     Id::new("grotto-canvas")
@@ -55,6 +61,11 @@ pub struct Canvas {
     node_rects: HashMap<NodeId, Rect>,
     /// The dropped-wire / context menu's state.
     menu: AddMenu,
+    /// Graph-space centres of pin labels, by (node, is output, pin): pins sit at the node's edge
+    /// at this height (UI tests aim drags with it).
+    pin_labels: HashMap<(NodeId, bool, usize), Pos2>,
+    /// Frames left in which "frame all" is applied again, once real node sizes are known.
+    frame_frames: u8,
 }
 
 impl std::fmt::Debug for Canvas {
@@ -77,6 +88,8 @@ impl Default for Canvas {
             frame_request: true,
             node_rects: HashMap::new(),
             menu: AddMenu::new(Filter::All),
+            pin_labels: HashMap::new(),
+            frame_frames: 2,
         }
     }
 }
@@ -150,19 +163,27 @@ impl Canvas {
             self.snarl.connect(*o, *i);
         }
         self.node_rects.retain(|id, _| graph.nodes.contains_key(id));
+        self.pin_labels.retain(|k, _| graph.nodes.contains_key(&k.0));
     }
 
     /// Forces a full resync next frame (after the document was replaced).
     pub fn reset(&mut self) {
-        *self = Canvas {
-            frame_request: true,
-            ..Canvas::default()
-        };
+        *self = Canvas::default();
     }
 
     /// Frames every node in the next frame.
     pub fn frame_all(&mut self) {
         self.frame_request = true;
+        self.frame_frames = 2;
+    }
+
+    /// The screen position of a pin (`output`: the output pin, else input `pin`).
+    pub fn pin_screen_pos(&self, id: NodeId, output: bool, pin: usize) -> Option<Pos2> {
+        let rect = self.node_rects.get(&id)?;
+        let label = self.pin_labels.get(&(id, output, if output { 0 } else { pin }))?;
+        // Pins sit inside the node frame, by its margin.
+        let x = if output { rect.right() - PIN_INSET } else { rect.left() + PIN_INSET };
+        Some(self.to_global * pos2(x, label.y))
     }
 
     /// The graph ids of the selected nodes, in id order.
@@ -189,7 +210,9 @@ impl Canvas {
     pub fn show(&mut self, ui: &mut Ui, graph: &Graph, feedback: &Feedback) -> CanvasOutput {
         let mut out = CanvasOutput::default();
         let frame_to = if self.frame_request {
-            self.frame_request = false;
+            // The first frame only guesses node sizes: frame again when they are known.
+            self.frame_frames = self.frame_frames.saturating_sub(1);
+            self.frame_request = self.frame_frames > 0;
             Some(self.bounds(graph))
         } else {
             None
@@ -205,6 +228,7 @@ impl Canvas {
             to_global: self.to_global,
             node_rects: &mut self.node_rects,
             menu: &mut self.menu,
+            pin_labels: &mut self.pin_labels,
         };
         let style = SnarlStyle {
             collapsible: Some(false),
@@ -264,6 +288,7 @@ struct GraphViewer<'a> {
     to_global: TSTransform,
     node_rects: &'a mut HashMap<NodeId, Rect>,
     menu: &'a mut AddMenu,
+    pin_labels: &'a mut HashMap<(NodeId, bool, usize), Pos2>,
 }
 
 impl GraphViewer<'_> {
@@ -378,7 +403,10 @@ impl SnarlViewer<NodeId> for GraphViewer<'_> {
                 } else {
                     p.name.to_string()
                 };
-                ui.label(text);
+                let r = ui.label(text);
+                if let Some(n) = node {
+                    self.pin_labels.insert((n, false, pin.id.input), r.rect.center());
+                }
                 let colour = kind_colour(p.kind);
                 if p.optional && pin.remotes.is_empty() {
                     PinInfo::circle()
@@ -406,7 +434,10 @@ impl SnarlViewer<NodeId> for GraphViewer<'_> {
             .and_then(|n| output_kind(self.graph, *n));
         match kind {
             Some(k) => {
-                ui.label(format!("{k:?}").to_lowercase());
+                let r = ui.label(format!("{k:?}").to_lowercase());
+                if let Some(n) = snarl.get_node(pin.id.node).copied() {
+                    self.pin_labels.insert((n, true, 0), r.rect.center());
+                }
                 PinInfo::square().with_fill(kind_colour(k))
             }
             None => {
@@ -417,13 +448,56 @@ impl SnarlViewer<NodeId> for GraphViewer<'_> {
     }
 
     fn has_body(&mut self, _node: &NodeId) -> bool {
-        false
+        true
+    }
+
+    /// The thumbnail, between the input and output pins.
+    fn show_body(
+        &mut self,
+        node: SnarlId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<NodeId>,
+    ) {
+        let Some(id) = snarl.get_node(node).copied() else {
+            return;
+        };
+        let fb = self.feedback.node(id);
+        match fb.and_then(|f| f.thumb.as_ref()) {
+            Some(tex) => {
+                let size = tex.size_vec2();
+                let scale = THUMB_ON_NODE / size.x.max(size.y).max(1.0);
+                let r = ui.add(egui::Image::new((tex.id(), size * scale)).sense(egui::Sense::click()));
+                if r.double_clicked() {
+                    self.out.view = Some(id);
+                }
+            }
+            None => {
+                let (rect, _) = ui.allocate_exact_size(Vec2::splat(THUMB_ON_NODE), egui::Sense::hover());
+                ui.painter().rect_filled(rect, 2.0, Color32::from_gray(30));
+                let mesh = fb.and_then(|f| f.value.as_ref()).and_then(|v| v.mesh());
+                let text = match (mesh, fb.and_then(|f| f.error.as_ref())) {
+                    (Some(m), _) => format!("mesh\n{} tris", m.triangle_count()),
+                    (None, Some(_)) => "error".to_string(),
+                    (None, None) => "…".to_string(),
+                };
+                ui.painter().text(
+                    rect.center(),
+                    egui::Align2::CENTER_CENTER,
+                    text,
+                    egui::FontId::proportional(11.0),
+                    Color32::GRAY,
+                );
+            }
+        }
     }
 
     fn has_footer(&mut self, _node: &NodeId) -> bool {
         true
     }
 
+    /// Time, bytes, progress and errors.
     fn show_footer(
         &mut self,
         node: SnarlId,
@@ -437,35 +511,6 @@ impl SnarlViewer<NodeId> for GraphViewer<'_> {
         };
         let fb = self.feedback.node(id);
         ui.vertical(|ui| {
-            match fb.and_then(|f| f.thumb.as_ref()) {
-                Some(tex) => {
-                    let size = tex.size_vec2();
-                    let scale = 96.0 / size.x.max(size.y).max(1.0);
-                    let r = ui.add(
-                        egui::Image::new((tex.id(), size * scale)).sense(egui::Sense::click()),
-                    );
-                    if r.double_clicked() {
-                        self.out.view = Some(id);
-                    }
-                }
-                None => {
-                    let (rect, _) = ui.allocate_exact_size(Vec2::splat(96.0), egui::Sense::hover());
-                    ui.painter().rect_filled(rect, 2.0, Color32::from_gray(30));
-                    let is_mesh = fb.and_then(|f| f.value.as_ref()).and_then(|v| v.mesh());
-                    let text = match (is_mesh, fb.and_then(|f| f.error.as_ref())) {
-                        (Some(m), _) => format!("mesh\n{} tris", m.triangle_count()),
-                        (None, Some(_)) => "error".to_string(),
-                        (None, None) => "…".to_string(),
-                    };
-                    ui.painter().text(
-                        rect.center(),
-                        egui::Align2::CENTER_CENTER,
-                        text,
-                        egui::FontId::proportional(12.0),
-                        Color32::GRAY,
-                    );
-                }
-            }
             if let Some((done, total)) = fb.and_then(|f| f.progress) {
                 let frac = if total > 0 {
                     done as f32 / total as f32

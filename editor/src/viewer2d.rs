@@ -84,7 +84,7 @@ impl Default for Viewer2d {
 
 impl Viewer2d {
     /// The toolbar and the picture of `value` (`None`: nothing to show yet).
-    pub fn ui(&mut self, ui: &mut Ui, value: Option<&Arc<Value>>) {
+    pub fn ui(&mut self, ui: &mut Ui, value: Option<&Arc<Value>>, error: Option<&str>) {
         ui.horizontal(|ui| {
             egui::ComboBox::from_id_salt("channel")
                 .selected_text(self.channel.label())
@@ -106,7 +106,10 @@ impl Viewer2d {
             }
         });
         let Some(value) = value else {
-            ui.weak("Nothing to show yet: select a node.");
+            match error {
+                Some(e) => ui.colored_label(Color32::from_rgb(235, 110, 90), e),
+                None => ui.weak("Nothing to show yet: select a node."),
+            };
             return;
         };
         if value.field().is_none() {

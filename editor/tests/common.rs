@@ -1,0 +1,62 @@
+//! Shared helpers of the UI tests: a harness over the real editor UI, and waiting for the worker.
+#![allow(dead_code)] // reason: each test binary uses a different subset
+
+use egui_kittest::Harness;
+use grotto_editor::{Document, EditorApp};
+use grotto_graph::{Graph, Node, NodeId, Output};
+
+pub const SIZE: [f32; 2] = [1280.0, 800.0];
+
+/// The real editor UI on `app`, rendered with wgpu (lavapipe without a GPU).
+pub fn harness(app: EditorApp) -> Harness<'static, EditorApp> {
+    Harness::builder()
+        .with_size(SIZE)
+        .wgpu()
+        .build_ui_state(|ui, app: &mut EditorApp| app.ui(ui), app)
+}
+
+/// The same without a renderer (fast: for many steps).
+pub fn harness_no_render(app: EditorApp) -> Harness<'static, EditorApp> {
+    Harness::builder()
+        .with_size(SIZE)
+        .build_ui_state(|ui, app: &mut EditorApp| app.ui(ui), app)
+}
+
+/// Runs frames until the worker has evaluated the current graph and the UI shows it.
+pub fn settle(h: &mut Harness<'_, EditorApp>) {
+    for _ in 0..3 {
+        h.step();
+        let ctx = h.ctx.clone();
+        h.state_mut().settle(&ctx);
+    }
+    h.step();
+    h.step();
+}
+
+/// A perlin node and an unconnected invert node.
+pub fn two_nodes() -> (EditorApp, NodeId, NodeId) {
+    let mut g = Graph::new();
+    g.size = grotto_graph::Size::d2(64, 64);
+    let a = g.add(Node::new("perlin").at(0.0, 0.0));
+    let b = g.add(Node::new("invert").at(320.0, 40.0));
+    g.outputs.push(Output {
+        name: "out".into(),
+        node: b,
+    });
+    (EditorApp::new(Document::new(g), None), a, b)
+}
+
+/// Fixed times, so snapshots do not depend on how fast this machine was.
+pub fn freeze_times(app: &mut EditorApp) {
+    for f in app.feedback.nodes.values_mut() {
+        if f.seconds.is_some() {
+            f.seconds = Some(0.0012);
+        }
+    }
+}
+
+/// Types text into whatever has keyboard focus.
+pub fn type_text(h: &mut Harness<'_, EditorApp>, text: &str) {
+    h.event(egui::Event::Text(text.into()));
+    h.step();
+}

@@ -1,0 +1,192 @@
+//! The editor driven through its real UI (egui_kittest): adding, connecting, editing, undoing,
+//! saving and reopening, and a snapshot of the main window.
+
+mod common;
+
+use common::*;
+use egui::{Key, Modifiers};
+use egui_kittest::kittest::Queryable;
+use grotto_editor::EditorApp;
+
+#[test]
+fn add_a_node_through_the_search_menu() {
+    let mut h = harness(EditorApp::starter());
+    settle(&mut h);
+    let before = h.state().doc.graph.nodes.len();
+    let centre = h.state().canvas.rect.center();
+    h.hover_at(centre);
+    h.step();
+    h.key_press(Key::Space);
+    h.step();
+    assert!(h.state().add_popup.is_some(), "Space opens the add menu");
+    type_text(&mut h, "perl");
+    h.step();
+    h.key_press(Key::Enter);
+    h.step();
+    h.step();
+    let g = &h.state().doc.graph;
+    assert_eq!(g.nodes.len(), before + 1);
+    let (id, node) = g.nodes.iter().next_back().unwrap();
+    assert_eq!(node.op, "perlin");
+    assert!(h.state().add_popup.is_none());
+    // The new node is where the menu opened, and it is being viewed.
+    assert_eq!(h.state().viewed, Some(*id));
+    let on_screen = h.state().canvas.to_global * egui::pos2(node.pos[0], node.pos[1]);
+    assert!((on_screen - centre).length() < 2.0);
+    // One undo removes it.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.step();
+    assert_eq!(h.state().doc.graph.nodes.len(), before);
+}
+
+#[test]
+fn connect_two_nodes_by_dragging_between_pins() {
+    let (app, a, b) = two_nodes();
+    let mut h = harness(app);
+    settle(&mut h);
+    assert!(h.state().doc.graph.input_link(b, 0).is_none());
+    let from = h.state().canvas.pin_screen_pos(a, true, 0).unwrap();
+    let to = h.state().canvas.pin_screen_pos(b, false, 0).unwrap();
+    if std::env::var("DEBUG_PINS").is_ok() {
+        eprintln!("from {from:?} to {to:?} rect {:?}", h.state().canvas.node_screen_rect(a));
+        h.render().unwrap().save("/tmp/connect.png").unwrap();
+    }
+    h.hover_at(from);
+    h.step();
+    h.drag_at(from);
+    h.step();
+    for i in 1..=8 {
+        h.hover_at(from + (to - from) * (i as f32 / 8.0));
+        h.step();
+    }
+    h.drop_at(to);
+    h.step();
+    h.step();
+    let link = h.state().doc.graph.input_link(b, 0);
+    assert_eq!(link.map(|l| l.from), Some(a), "the drag made a link");
+    settle(&mut h);
+    assert!(h.state().feedback.node(b).unwrap().thumb.is_some());
+    // Undo takes the link away again.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.step();
+    assert!(h.state().doc.graph.input_link(b, 0).is_none());
+}
+
+#[test]
+fn changing_a_parameter_changes_the_thumbnail_and_undo_restores_it() {
+    let (app, a, _) = two_nodes();
+    let mut h = harness(app);
+    settle(&mut h);
+    h.state_mut().viewed = Some(a);
+    settle(&mut h);
+    let original = h.state().doc.graph.clone();
+    let thumb = |h: &egui_kittest::Harness<'_, EditorApp>| {
+        let v = h.state().feedback.node(a).unwrap().value.clone().unwrap();
+        grotto_editor::worker::thumbnail(&v).unwrap()
+    };
+    let before = thumb(&h);
+    // The die button gives the seed a fresh value.
+    h.get_by_label("🎲").click();
+    h.step();
+    assert_ne!(h.state().doc.graph, original);
+    settle(&mut h);
+    let after = thumb(&h);
+    assert_ne!(before, after, "a new seed draws a new texture");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.step();
+    assert_eq!(h.state().doc.graph, original);
+    settle(&mut h);
+    assert_eq!(thumb(&h), before);
+    // Redo brings the change back.
+    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
+    h.step();
+    assert_ne!(h.state().doc.graph, original);
+}
+
+#[test]
+fn save_as_then_reopen_through_the_file_dialog() {
+    let dir = std::env::temp_dir().join(format!("grotto-ui-save-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("saved.json");
+    let mut h = harness(EditorApp::starter());
+    settle(&mut h);
+    // An edit, so there is something unsaved.
+    h.state_mut().duplicate(&[grotto_graph::NodeId(1)]);
+    h.step();
+    assert!(h.state().doc.is_dirty());
+    let edited = h.state().doc.graph.clone();
+    h.get_by_label("File").click();
+    h.step();
+    h.get_by_label("Save As…").click();
+    h.step();
+    h.step();
+    assert!(h.state().dialog.is_some());
+    // Replace the suggested path.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.step();
+    type_text(&mut h, &path.display().to_string());
+    h.key_press(Key::Enter);
+    h.step();
+    assert!(path.is_file(), "{} {:?} {:?}", path.display(), h.state().status, h.state().dialog);
+    assert!(!h.state().doc.is_dirty());
+    // New, then Open the saved file.
+    h.get_by_label("File").click();
+    h.step();
+    h.get_by_label("New").click();
+    h.step();
+    assert!(h.state().doc.graph.nodes.is_empty());
+    h.get_by_label("File").click();
+    h.step();
+    h.get_by_label("Open…").click();
+    h.step();
+    h.step();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.step();
+    type_text(&mut h, &path.display().to_string());
+    h.key_press(Key::Enter);
+    h.step();
+    assert_eq!(h.state().doc.graph, edited);
+    assert_eq!(h.state().recent.first(), Some(&path));
+    // A broken file is an error in the status bar, not a crash.
+    std::fs::write(dir.join("broken.json"), "{ not json").unwrap();
+    h.state_mut().open(dir.join("broken.json"));
+    h.step();
+    let status = h.state().status.clone().unwrap();
+    assert!(status.error && status.text.contains("broken.json"), "{status:?}");
+    assert_eq!(h.state().doc.graph, edited);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn quitting_with_unsaved_changes_asks_first() {
+    let mut h = harness(EditorApp::starter());
+    settle(&mut h);
+    h.state_mut().duplicate(&[grotto_graph::NodeId(1)]);
+    h.step();
+    h.input_mut()
+        .viewports
+        .entry(egui::ViewportId::ROOT)
+        .or_default()
+        .events
+        .push(egui::ViewportEvent::Close);
+    h.step();
+    h.step();
+    assert_eq!(h.state().pending, Some(grotto_editor::Pending::Quit));
+    h.get_by_label("Cancel").click();
+    h.step();
+    assert_eq!(h.state().pending, None);
+    assert!(h.state().doc.is_dirty());
+}
+
+#[test]
+fn main_window_snapshot() {
+    let mut h = harness(EditorApp::starter());
+    settle(&mut h);
+    freeze_times(h.state_mut());
+    h.step();
+    h.step();
+    h.snapshot_options(
+        "main_window",
+        &egui_kittest::SnapshotOptions::new().threshold(1.5).failed_pixel_count_threshold(400),
+    );
+}
