@@ -78,6 +78,8 @@ pub struct EditorApp {
     last_title: String,
     /// The last selection seen on the canvas.
     pub selection: Vec<NodeId>,
+    /// The export in flight.
+    pub exporting: Option<export::Running>,
     /// Whether the canvas was framed again once the first results (which widen nodes) arrived.
     framed_after_eval: bool,
 }
@@ -123,6 +125,7 @@ impl EditorApp {
             last_title: String::new(),
             selection: Vec::new(),
             framed_after_eval: false,
+            exporting: None,
         };
         app.view_first_output();
         app
@@ -339,6 +342,7 @@ impl EditorApp {
         if ctx.input(|i| i.pointer.any_pressed() || i.key_pressed(Key::Enter)) {
             self.gesture += 1;
         }
+        self.poll_export();
         self.close_request(&ctx);
         self.shortcuts(&ctx);
 
@@ -372,7 +376,7 @@ impl EditorApp {
             ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
             self.last_title = title;
         }
-        if self.worker.busy() {
+        if self.worker.busy() || self.exporting.is_some() {
             ctx.request_repaint_after(std::time::Duration::from_millis(30));
         } else if self.doc.is_dirty() && self.autosave.path.is_some() {
             ctx.request_repaint_after(std::time::Duration::from_secs(5));
@@ -597,7 +601,7 @@ impl EditorApp {
                 ui.colored_label(colour, &s.text);
             }
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                if self.worker.busy() {
+                if self.worker.busy() || self.exporting.is_some() {
                     ui.spinner();
                 }
                 match (&self.feedback.sizes, &self.feedback.sizes_error) {
@@ -826,11 +830,43 @@ impl EditorApp {
         }
     }
 
-    /// Runs an export; the result goes to the status bar.
+    /// Starts an export on its own thread; the result goes to the status bar.
     pub fn export(&mut self, kind: ExportKind, path: &std::path::Path) {
-        match export::export(kind, &self.doc.graph, self.viewed, path) {
-            Ok(msg) => self.set_status(msg, false),
-            Err(e) => self.set_status(format!("export failed: {e}"), true),
+        match export::Running::start(
+            kind,
+            self.doc.graph.clone(),
+            self.viewed,
+            path.to_path_buf(),
+        ) {
+            Ok(r) => {
+                self.exporting = Some(r);
+                self.set_status("exporting…", false);
+            }
+            Err(e) => self.set_status(e, true),
+        }
+    }
+
+    /// Takes in a finished export's result.
+    fn poll_export(&mut self) {
+        let Some(r) = &self.exporting else {
+            return;
+        };
+        if let Some(result) = r.poll() {
+            self.exporting = None;
+            match result {
+                Ok(msg) => self.set_status(msg, false),
+                Err(e) => self.set_status(format!("export failed: {e}"), true),
+            }
+        }
+    }
+
+    /// Waits for the export in flight and shows its result (tests).
+    pub fn finish_export(&mut self) {
+        if let Some(r) = self.exporting.take() {
+            match r.wait() {
+                Ok(msg) => self.set_status(msg, false),
+                Err(e) => self.set_status(format!("export failed: {e}"), true),
+            }
         }
     }
 

@@ -163,7 +163,8 @@ impl Canvas {
             self.snarl.connect(*o, *i);
         }
         self.node_rects.retain(|id, _| graph.nodes.contains_key(id));
-        self.pin_labels.retain(|k, _| graph.nodes.contains_key(&k.0));
+        self.pin_labels
+            .retain(|k, _| graph.nodes.contains_key(&k.0));
     }
 
     /// Forces a full resync next frame (after the document was replaced).
@@ -180,9 +181,15 @@ impl Canvas {
     /// The screen position of a pin (`output`: the output pin, else input `pin`).
     pub fn pin_screen_pos(&self, id: NodeId, output: bool, pin: usize) -> Option<Pos2> {
         let rect = self.node_rects.get(&id)?;
-        let label = self.pin_labels.get(&(id, output, if output { 0 } else { pin }))?;
+        let label = self
+            .pin_labels
+            .get(&(id, output, if output { 0 } else { pin }))?;
         // Pins sit inside the node frame, by its margin.
-        let x = if output { rect.right() - PIN_INSET } else { rect.left() + PIN_INSET };
+        let x = if output {
+            rect.right() - PIN_INSET
+        } else {
+            rect.left() + PIN_INSET
+        };
         Some(self.to_global * pos2(x, label.y))
     }
 
@@ -405,7 +412,8 @@ impl SnarlViewer<NodeId> for GraphViewer<'_> {
                 };
                 let r = ui.label(text);
                 if let Some(n) = node {
-                    self.pin_labels.insert((n, false, pin.id.input), r.rect.center());
+                    self.pin_labels
+                        .insert((n, false, pin.id.input), r.rect.center());
                 }
                 let colour = kind_colour(p.kind);
                 if p.optional && pin.remotes.is_empty() {
@@ -468,13 +476,15 @@ impl SnarlViewer<NodeId> for GraphViewer<'_> {
             Some(tex) => {
                 let size = tex.size_vec2();
                 let scale = THUMB_ON_NODE / size.x.max(size.y).max(1.0);
-                let r = ui.add(egui::Image::new((tex.id(), size * scale)).sense(egui::Sense::click()));
+                let r =
+                    ui.add(egui::Image::new((tex.id(), size * scale)).sense(egui::Sense::click()));
                 if r.double_clicked() {
                     self.out.view = Some(id);
                 }
             }
             None => {
-                let (rect, _) = ui.allocate_exact_size(Vec2::splat(THUMB_ON_NODE), egui::Sense::hover());
+                let (rect, _) =
+                    ui.allocate_exact_size(Vec2::splat(THUMB_ON_NODE), egui::Sense::hover());
                 ui.painter().rect_filled(rect, 2.0, Color32::from_gray(30));
                 let mesh = fb.and_then(|f| f.value.as_ref()).and_then(|v| v.mesh());
                 let text = match (mesh, fb.and_then(|f| f.error.as_ref())) {

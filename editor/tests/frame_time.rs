@@ -19,7 +19,10 @@ fn big_graph() -> Graph {
         let x0 = (chain % 10) as f32 * 900.0;
         let y = (chain / 10) as f32 * 160.0;
         let mut prev = None;
-        for (k, op) in ["perlin", "blur", "invert", "remap", "gradient"].iter().enumerate() {
+        for (k, op) in ["perlin", "blur", "invert", "remap", "gradient"]
+            .iter()
+            .enumerate()
+        {
             let mut n = Node::new(op).at(x0 + k as f32 * 170.0, y);
             if *op == "perlin" {
                 n = n.with("seed", chain as f32);
@@ -49,7 +52,10 @@ fn frame_time_with_500_nodes() {
     let mut h = harness(app);
     let t = std::time::Instant::now();
     settle(&mut h);
-    println!("evaluating 500 nodes at 64x64 on the worker: {:.2} s", t.elapsed().as_secs_f64());
+    println!(
+        "evaluating 500 nodes at 64x64 on the worker: {:.2} s",
+        t.elapsed().as_secs_f64()
+    );
     let frames = 60;
     // UI frames: everything egui does for a frame (layout, tessellation), no rendering.
     let t = std::time::Instant::now();

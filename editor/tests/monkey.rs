@@ -28,7 +28,10 @@ impl Rng {
     }
 
     fn pos(&mut self) -> Pos2 {
-        pos2(self.below(SIZE[0] as u64) as f32, self.below(SIZE[1] as u64) as f32)
+        pos2(
+            self.below(SIZE[0] as u64) as f32,
+            self.below(SIZE[1] as u64) as f32,
+        )
     }
 }
 
@@ -54,7 +57,10 @@ fn thousands_of_random_actions_then_undo_everything() {
     let dir = std::env::temp_dir().join(format!("grotto-monkey-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     std::env::set_current_dir(&dir).unwrap();
-    let actions: usize = std::env::var("MONKEY_ACTIONS").ok().and_then(|s| s.parse().ok()).unwrap_or(3000);
+    let actions: usize = std::env::var("MONKEY_ACTIONS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(3000);
     let app = EditorApp::starter();
     let original = app.doc.graph.clone();
     let mut h = harness_no_render(app);
@@ -70,7 +76,11 @@ fn thousands_of_random_actions_then_undo_everything() {
                 h.step();
                 h.event(Event::PointerButton {
                     pos: p,
-                    button: if rng.below(8) == 0 { PointerButton::Secondary } else { PointerButton::Primary },
+                    button: if rng.below(8) == 0 {
+                        PointerButton::Secondary
+                    } else {
+                        PointerButton::Primary
+                    },
                     pressed: true,
                     modifiers: Modifiers::NONE,
                 });
@@ -92,7 +102,11 @@ fn thousands_of_random_actions_then_undo_everything() {
                 // A drag, sometimes with shift (box select).
                 let from = rng.pos();
                 let to = from + vec2(rng.below(400) as f32 - 200.0, rng.below(400) as f32 - 200.0);
-                let modifiers = if rng.below(4) == 0 { Modifiers::SHIFT } else { Modifiers::NONE };
+                let modifiers = if rng.below(4) == 0 {
+                    Modifiers::SHIFT
+                } else {
+                    Modifiers::NONE
+                };
                 h.hover_at(from);
                 h.step();
                 h.event(Event::PointerButton {
@@ -124,8 +138,12 @@ fn thousands_of_random_actions_then_undo_everything() {
                 h.key_press_modifiers(modifiers, key);
             }
             70..=84 => {
-                let words = ["per", "blur", "vor", "a", "x", "1", "0.5", "mesh", "sky", "z"];
-                h.event(Event::Text(words[rng.below(words.len() as u64) as usize].into()));
+                let words = [
+                    "per", "blur", "vor", "a", "x", "1", "0.5", "mesh", "sky", "z",
+                ];
+                h.event(Event::Text(
+                    words[rng.below(words.len() as u64) as usize].into(),
+                ));
             }
             85..=94 => {
                 let p = rng.pos();
@@ -133,13 +151,18 @@ fn thousands_of_random_actions_then_undo_everything() {
                 h.event(Event::MouseWheel {
                     unit: egui::MouseWheelUnit::Point,
                     delta: vec2(0.0, rng.below(200) as f32 - 100.0),
-                    modifiers: if rng.below(2) == 0 { Modifiers::COMMAND } else { Modifiers::NONE },
+                    modifiers: if rng.below(2) == 0 {
+                        Modifiers::COMMAND
+                    } else {
+                        Modifiers::NONE
+                    },
                     phase: egui::TouchPhase::Move,
                 });
             }
             _ => {
                 // Paste some project text, as a user sharing graphs would.
-                let text = grotto_editor::clipboard::copy_text(&h.state().doc.graph, &h.state().selection);
+                let text =
+                    grotto_editor::clipboard::copy_text(&h.state().doc.graph, &h.state().selection);
                 h.event(Event::Paste(text));
             }
         }
@@ -164,13 +187,19 @@ fn thousands_of_random_actions_then_undo_everything() {
     h.step();
     h.step();
     settle(&mut h);
-    assert!(edits_seen > 20, "the monkey edited the graph ({edits_seen} revisions)");
+    assert!(
+        edits_seen > 20,
+        "the monkey edited the graph ({edits_seen} revisions)"
+    );
     let app = h.state_mut();
     let mut undone = 0;
     while app.doc.undo() {
         undone += 1;
     }
     assert!(undone > 0);
-    assert_eq!(app.doc.graph, original, "undoing {undone} steps restores the sample");
+    assert_eq!(
+        app.doc.graph, original,
+        "undoing {undone} steps restores the sample"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

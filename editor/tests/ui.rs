@@ -48,7 +48,10 @@ fn connect_two_nodes_by_dragging_between_pins() {
     let from = h.state().canvas.pin_screen_pos(a, true, 0).unwrap();
     let to = h.state().canvas.pin_screen_pos(b, false, 0).unwrap();
     if std::env::var("DEBUG_PINS").is_ok() {
-        eprintln!("from {from:?} to {to:?} rect {:?}", h.state().canvas.node_screen_rect(a));
+        eprintln!(
+            "from {from:?} to {to:?} rect {:?}",
+            h.state().canvas.node_screen_rect(a)
+        );
         h.render().unwrap().save("/tmp/connect.png").unwrap();
     }
     h.hover_at(from);
@@ -127,7 +130,13 @@ fn save_as_then_reopen_through_the_file_dialog() {
     type_text(&mut h, &path.display().to_string());
     h.key_press(Key::Enter);
     h.step();
-    assert!(path.is_file(), "{} {:?} {:?}", path.display(), h.state().status, h.state().dialog);
+    assert!(
+        path.is_file(),
+        "{} {:?} {:?}",
+        path.display(),
+        h.state().status,
+        h.state().dialog
+    );
     assert!(!h.state().doc.is_dirty());
     // New, then Open the saved file.
     h.get_by_label("File").click();
@@ -152,7 +161,10 @@ fn save_as_then_reopen_through_the_file_dialog() {
     h.state_mut().open(dir.join("broken.json"));
     h.step();
     let status = h.state().status.clone().unwrap();
-    assert!(status.error && status.text.contains("broken.json"), "{status:?}");
+    assert!(
+        status.error && status.text.contains("broken.json"),
+        "{status:?}"
+    );
     assert_eq!(h.state().doc.graph, edited);
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -187,6 +199,45 @@ fn main_window_snapshot() {
     h.step();
     h.snapshot_options(
         "main_window",
-        &egui_kittest::SnapshotOptions::new().threshold(1.5).failed_pixel_count_threshold(400),
+        &egui_kittest::SnapshotOptions::new()
+            .threshold(1.5)
+            .failed_pixel_count_threshold(400),
     );
+}
+
+#[test]
+fn export_png_and_c_header_through_the_menu() {
+    let dir = std::env::temp_dir().join(format!("grotto-ui-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut h = harness(EditorApp::starter());
+    settle(&mut h);
+    for (item, name) in [
+        ("PNG of the selected node…", "rock.png"),
+        ("C header of the graph…", "rock.h"),
+    ] {
+        let path = dir.join(name);
+        h.get_by_label("Export").click();
+        h.step();
+        h.get_by_label(item).click();
+        h.step();
+        h.step();
+        h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+        h.step();
+        type_text(&mut h, &path.display().to_string());
+        h.key_press(Key::Enter);
+        h.step();
+        h.state_mut().finish_export();
+        let status = h.state().status.clone().unwrap();
+        assert!(!status.error, "{status:?}");
+        assert!(path.is_file(), "{status:?}");
+    }
+    // The PNG is the viewed node (the albedo output) at full size, read back by the png crate.
+    let png = image::open(dir.join("rock.png")).unwrap();
+    assert_eq!((png.width(), png.height()), (256, 256));
+    let header = std::fs::read_to_string(dir.join("rock.h")).unwrap();
+    assert!(
+        header.contains("static const unsigned char rock[ROCK_SIZE]"),
+        "{header}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }
