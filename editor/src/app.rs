@@ -753,8 +753,11 @@ impl EditorApp {
                 match purpose {
                     Purpose::Open => self.request(Pending::Open(path), ctx),
                     Purpose::SaveAs => {
-                        if self.save_as(path) && self.pending == Some(Pending::Quit) {
-                            self.perform(Pending::Quit, ctx);
+                        // Saved on the way to New, Open or Quit: go on with it.
+                        if self.save_as(path)
+                            && let Some(what) = self.pending.take()
+                        {
+                            self.perform(what, ctx);
                         }
                     }
                     Purpose::Export(kind) => self.export(kind, &path),
@@ -812,13 +815,13 @@ impl EditorApp {
                 });
             });
             match answer {
-                Some(0) => {
-                    if self.save() {
-                        self.pending = None;
-                        self.perform(what, ctx);
-                    }
-                    // No file yet: the Save As dialog is open and quits after saving.
+                // Without a file yet, save() opens Save As, which performs `what` after saving.
+                Some(0) if self.save() => {
+                    self.pending = None;
+                    self.perform(what, ctx);
                 }
+                // Save As is open (or saving failed, said in the status bar): keep asking.
+                Some(0) => {}
                 Some(1) => {
                     self.pending = None;
                     self.autosave.clear();

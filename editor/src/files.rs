@@ -251,7 +251,9 @@ mod tests {
         assert_eq!(r.len(), RECENT_MAX);
         assert_eq!(r[0], PathBuf::from("3.json"));
         assert_eq!(
-            r.iter().filter(|p| **p == PathBuf::from("3.json")).count(),
+            r.iter()
+                .filter(|p| p.as_path() == Path::new("3.json"))
+                .count(),
             1
         );
     }

@@ -10,7 +10,7 @@
 //! reduction), so the UI thread only uploads small textures.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
+use std::sync::mpsc::{Receiver, Sender, channel};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
@@ -170,11 +170,8 @@ impl Worker {
     /// Reports that have arrived, without waiting.
     pub fn drain(&self) -> Vec<Report> {
         let mut out = Vec::new();
-        loop {
-            match self.reports.try_recv() {
-                Ok(r) => out.push(r),
-                Err(TryRecvError::Empty | TryRecvError::Disconnected) => break,
-            }
+        while let Ok(r) = self.reports.try_recv() {
+            out.push(r);
         }
         out
     }

@@ -47,13 +47,6 @@ fn connect_two_nodes_by_dragging_between_pins() {
     assert!(h.state().doc.graph.input_link(b, 0).is_none());
     let from = h.state().canvas.pin_screen_pos(a, true, 0).unwrap();
     let to = h.state().canvas.pin_screen_pos(b, false, 0).unwrap();
-    if std::env::var("DEBUG_PINS").is_ok() {
-        eprintln!(
-            "from {from:?} to {to:?} rect {:?}",
-            h.state().canvas.node_screen_rect(a)
-        );
-        h.render().unwrap().save("/tmp/connect.png").unwrap();
-    }
     h.hover_at(from);
     h.step();
     h.drag_at(from);
@@ -201,7 +194,7 @@ fn main_window_snapshot() {
         "main_window",
         &egui_kittest::SnapshotOptions::new()
             .threshold(1.5)
-            .failed_pixel_count_threshold(400),
+            .max_failed_pixels(400),
     );
 }
 
