@@ -2,6 +2,8 @@
 # Starts the real editor under Xvfb (software Vulkan: Mesa's lavapipe) and saves a screenshot of
 # it to target/screenshot.png. Needs xvfb, imagemagick, mesa-vulkan-drivers, libvulkan1.
 # Usage: scripts/screenshot.sh [release|debug]  (default: debug)
+# SCREENSHOT_PROJECT=samples/cave.json opens that project instead of the embedded rock sample;
+# SCREENSHOT_WAIT=seconds (default 12) is how long the editor runs before the picture.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 profile="${1:-debug}"
@@ -26,7 +28,7 @@ cleanup() {
 }
 trap cleanup EXIT
 sleep 2
-DISPLAY="$display" "$bin" &
+DISPLAY="$display" "$bin" ${SCREENSHOT_PROJECT:+"$SCREENSHOT_PROJECT"} &
 app_pid=$!
 # The first frame, then the worker's thumbnails.
 sleep "${SCREENSHOT_WAIT:-12}"

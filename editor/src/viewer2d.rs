@@ -45,6 +45,8 @@ pub struct Viewer2d {
     pub histogram: bool,
     pub slice: u32,
     cached: Option<Cached>,
+    /// Fit the picture to the view in the next frame (a value of another size arrived).
+    fit: bool,
 }
 
 struct Cached {
@@ -78,6 +80,7 @@ impl Default for Viewer2d {
             histogram: true,
             slice: 0,
             cached: None,
+            fit: true,
         }
     }
 }
@@ -98,11 +101,18 @@ impl Viewer2d {
             ui.checkbox(&mut self.histogram, "Histogram");
             if ui
                 .button("1:1")
-                .on_hover_text("Reset zoom and pan")
+                .on_hover_text("One texel per point")
                 .clicked()
             {
                 self.zoom = 1.0;
                 self.pan = Vec2::ZERO;
+            }
+            if ui
+                .button("Fit")
+                .on_hover_text("Fit the picture to the view")
+                .clicked()
+            {
+                self.fit = true;
             }
         });
         let Some(value) = value else {
@@ -169,6 +179,14 @@ impl Viewer2d {
         }
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 0.0, Color32::from_gray(20));
+        if self.fit {
+            self.fit = false;
+            let t = c.texture.size_vec2();
+            // Whole steps of magnification keep the pixels square and sharp.
+            let z = (rect.width() / t.x).min(rect.height() / t.y);
+            self.zoom = if z >= 1.0 { z.floor() } else { z };
+            self.pan = Vec2::ZERO;
+        }
         let size = c.texture.size_vec2() * self.zoom;
         let centre = rect.center() + self.pan;
         let copies: &[(f32, f32)] = if self.tile {
@@ -211,6 +229,9 @@ impl Viewer2d {
             return;
         };
         let image = egui::ColorImage::from_rgba_unmultiplied([pic.width, pic.height], &pic.rgba);
+        if self.cached.as_ref().is_none_or(|c| c.dims != pic.dims) {
+            self.fit = true;
+        }
         let texture = match self.cached.take() {
             Some(mut c) => {
                 c.texture.set(image, TextureOptions::NEAREST);

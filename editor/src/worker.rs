@@ -304,8 +304,23 @@ fn evaluate_job(evaluator: &mut Evaluator, job: &Job, out: &Sender<Report>) {
     });
 }
 
-/// A small picture of a value (`None` for meshes).
+/// A small picture of a value (`None` for meshes): 3D fields show their middle slice, everything
+/// else the runtime's preview picture.
 pub fn thumbnail(value: &Value) -> Option<Rgba> {
+    if let Value::Field(f) = value
+        && f.shape().dims == 3
+    {
+        let middle = f.shape().depth() / 2;
+        let p = crate::viewer2d::picture(value, crate::viewer2d::Channel::Rgb, middle)?;
+        return Some(reduce(
+            &Rgba {
+                width: p.width as u32,
+                height: p.height as u32,
+                pixels: p.rgba,
+            },
+            THUMB_PX,
+        ));
+    }
     let (w, h, px) = grotto_runtime::preview::to_rgba8(value)?;
     Some(reduce(
         &Rgba {
