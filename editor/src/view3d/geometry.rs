@@ -1,0 +1,304 @@
+//! CPU-side preparation of what the viewer uploads: height maps to grid meshes, the checked and
+//! interleaved vertex buffer, and the edge list of the wireframe. Pure functions, no GPU.
+
+use grotto_runtime::Field;
+use grotto_runtime::field::Mesh;
+use grotto_runtime::ops::{NormalMode, terrain};
+
+use super::camera::Aabb;
+
+/// Height of a height map's 1.0 in the units of its grid (the grid spans [0, 1) along its
+/// longer side): a map in [0, 1] becomes a relief a quarter as high as it is wide.
+pub const HEIGHT_MAP_SCALE: f32 = 0.25;
+
+/// Why a field cannot be shown as a height map, or a mesh cannot be shown at all.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum MeshError {
+    /// Height maps are 2D fields; this one has `dims` axes.
+    NotTwoDimensional { dims: u8 },
+    /// Height maps need at least 2 × 2 samples.
+    TooSmall { width: u32, height: u32 },
+    /// The index count is not a multiple of 3.
+    IndexCount { indices: usize },
+    /// Index `value` at position `at` is not below the vertex count.
+    IndexOutOfRange {
+        at: usize,
+        value: u32,
+        vertices: usize,
+    },
+    /// A buffer of `bytes` is larger than the device allows (`max` bytes).
+    TooBig { bytes: u64, max: u64 },
+    /// The runtime could not build the grid (out of memory).
+    Build,
+}
+
+impl core::fmt::Display for MeshError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            MeshError::NotTwoDimensional { dims } => {
+                write!(f, "a height map must be a 2D field, not {dims}D")
+            }
+            MeshError::TooSmall { width, height } => {
+                write!(
+                    f,
+                    "a height map needs at least 2 × 2 samples, not {width} × {height}"
+                )
+            }
+            MeshError::IndexCount { indices } => {
+                write!(f, "{indices} indices is not a whole number of triangles")
+            }
+            MeshError::IndexOutOfRange {
+                at,
+                value,
+                vertices,
+            } => write!(
+                f,
+                "index {value} at {at} is out of range ({vertices} vertices)"
+            ),
+            MeshError::TooBig { bytes, max } => {
+                write!(
+                    f,
+                    "the mesh needs a {bytes}-byte buffer, the GPU allows {max}"
+                )
+            }
+            MeshError::Build => f.write_str("out of memory building the height map mesh"),
+        }
+    }
+}
+
+impl std::error::Error for MeshError {}
+
+/// The grid mesh of a 2D height field (read as grey, see [`Field::grey_at`]): the runtime's own
+/// terrain operator (G7), so the viewer shows what the intro will build. Sample `(i, j)` of a
+/// `w × h` map becomes `(i / n, height_scale · H(i, j), j / n)` with `n = max(w, h)`, y up; its
+/// normal is the height's gradient by central differences with wrap,
+/// `nor(−s·n/2·(H(i+1, j) − H(i−1, j)), 1, −s·n/2·(H(i, j+1) − H(i, j−1)))`;
+/// `2·(w − 1)·(h − 1)` triangles.
+pub fn height_map_mesh(field: &Field, height_scale: f32) -> Result<Mesh, MeshError> {
+    let s = field.shape();
+    if s.dims != 2 {
+        return Err(MeshError::NotTwoDimensional { dims: s.dims });
+    }
+    if s.width() < 2 || s.height() < 2 {
+        return Err(MeshError::TooSmall {
+            width: s.width(),
+            height: s.height(),
+        });
+    }
+    terrain(field, height_scale, NormalMode::Gradient).map_err(|_| MeshError::Build)
+}
+
+/// One vertex as the shader reads it: position then normal (24 bytes, `Float32x3` twice).
+pub type Vertex = [f32; 6];
+
+/// What the viewer uploads for a mesh: interleaved vertices, the indices, the bounds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PreparedMesh {
+    pub vertices: Vec<Vertex>,
+    pub indices: Vec<u32>,
+    /// `None` for a mesh without a finite position.
+    pub bounds: Option<Aabb>,
+}
+
+/// Checks `mesh` (whole triangles, every index in range) and interleaves it. A mesh whose normal
+/// count does not match its positions gets area-weighted normals instead (the sum of the
+/// adjacent triangles' cross products, normalised), so a mesh with no normals still shades.
+pub fn prepare_mesh(mesh: &Mesh) -> Result<PreparedMesh, MeshError> {
+    let vertices = mesh.positions.len();
+    if mesh.indices.len() % 3 != 0 {
+        return Err(MeshError::IndexCount {
+            indices: mesh.indices.len(),
+        });
+    }
+    if let Some((at, &value)) = mesh
+        .indices
+        .iter()
+        .enumerate()
+        .find(|&(_, &i)| i as usize >= vertices)
+    {
+        return Err(MeshError::IndexOutOfRange {
+            at,
+            value,
+            vertices,
+        });
+    }
+    let computed;
+    let normals = if mesh.normals.len() == vertices {
+        &mesh.normals
+    } else {
+        computed = area_normals(&mesh.positions, &mesh.indices);
+        &computed
+    };
+    let vertices = mesh
+        .positions
+        .iter()
+        .zip(normals)
+        .map(|(p, n)| [p[0], p[1], p[2], n[0], n[1], n[2]])
+        .collect();
+    Ok(PreparedMesh {
+        vertices,
+        indices: mesh.indices.clone(),
+        bounds: Aabb::from_points(&mesh.positions),
+    })
+}
+
+/// Area-weighted vertex normals; indices must be in range.
+fn area_normals(positions: &[[f32; 3]], indices: &[u32]) -> Vec<[f32; 3]> {
+    use glam::Vec3;
+    let mut sum = vec![Vec3::ZERO; positions.len()];
+    for t in indices.chunks_exact(3) {
+        let [a, b, c] = [t[0], t[1], t[2]].map(|i| i as usize);
+        let [pa, pb, pc] = [a, b, c].map(|i| Vec3::from(positions[i]));
+        let n = (pb - pa).cross(pc - pa);
+        for i in [a, b, c] {
+            sum[i] += n;
+        }
+    }
+    sum.into_iter()
+        .map(|n| n.normalize_or(Vec3::Y).to_array())
+        .collect()
+}
+
+/// The wireframe's line list: every edge of every triangle once, as index pairs `(lo, hi)` in
+/// ascending order. Shared edges are drawn once (half the lines of a closed mesh), and the
+/// boundary edges of open meshes are kept. Sorting makes the output deterministic.
+pub fn edge_indices(indices: &[u32]) -> Vec<u32> {
+    let mut edges: Vec<u64> = indices
+        .chunks_exact(3)
+        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+        .filter(|(a, b)| a != b)
+        .map(|(a, b)| (u64::from(a.min(b)) << 32) | u64::from(a.max(b)))
+        .collect();
+    edges.sort_unstable();
+    edges.dedup();
+    edges
+        .into_iter()
+        .flat_map(|e| [(e >> 32) as u32, e as u32])
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use grotto_runtime::Shape;
+
+    fn field(w: u32, h: u32, f: impl Fn(u32, u32) -> f32) -> Field {
+        let data = (0..h)
+            .flat_map(|j| (0..w).map(move |i| (i, j)))
+            .map(|(i, j)| f(i, j));
+        Field::from_vec(Shape::d2(w, h, 1), data.collect()).unwrap()
+    }
+
+    #[test]
+    fn flat_map_is_a_flat_grid_facing_up() {
+        let mesh = height_map_mesh(&field(5, 3, |_, _| 0.5), 0.25).unwrap();
+        assert_eq!(mesh.vertex_count(), 15);
+        assert_eq!(mesh.triangle_count(), 2 * 4 * 2);
+        for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+            assert_eq!(p[1], 0.125);
+            assert_eq!(*n, [0.0, 1.0, 0.0]);
+        }
+        // x and z span [0, (w − 1)/n] with n the larger side.
+        let b = Aabb::from_points(&mesh.positions).unwrap();
+        assert_eq!((b.min.x, b.max.x, b.min.z, b.max.z), (0.0, 0.8, 0.0, 0.4));
+        // Counter-clockwise seen from above (+y): each face normal points up.
+        for t in mesh.indices.chunks_exact(3) {
+            let [a, b, c] =
+                [t[0], t[1], t[2]].map(|i| glam::Vec3::from(mesh.positions[i as usize]));
+            assert!((b - a).cross(c - a).y > 0.0);
+        }
+    }
+
+    #[test]
+    fn a_slope_tilts_the_normals_downhill() {
+        // Height rises along x (away from the wrap seam): normals lean toward −x.
+        let mesh = height_map_mesh(&field(8, 8, |i, _| i as f32 / 8.0), 1.0).unwrap();
+        let n = mesh.normals[8 * 3 + 4];
+        assert!(n[0] < -0.1 && n[1] > 0.1 && n[2].abs() < 1e-6, "{n:?}");
+        // Central differences: slope 1/8 per sample = 1 per unit, so n ∝ (−1, 1, 0).
+        assert!((n[0] + n[1]).abs() < 1e-5, "{n:?}");
+        let p = mesh.positions[8 * 3 + 4];
+        assert_eq!(p, [0.5, 0.5, 0.375]);
+    }
+
+    #[test]
+    fn height_maps_must_be_2d_and_big_enough() {
+        let line = Field::try_new(Shape::new(1, [16, 1, 1], 1)).unwrap();
+        assert_eq!(
+            height_map_mesh(&line, 1.0),
+            Err(MeshError::NotTwoDimensional { dims: 1 })
+        );
+        let vol = Field::try_new(Shape::new(3, [4, 4, 4], 1)).unwrap();
+        assert_eq!(
+            height_map_mesh(&vol, 1.0),
+            Err(MeshError::NotTwoDimensional { dims: 3 })
+        );
+        assert_eq!(
+            height_map_mesh(&field(1, 9, |_, _| 0.0), 1.0),
+            Err(MeshError::TooSmall {
+                width: 1,
+                height: 9
+            })
+        );
+    }
+
+    #[test]
+    fn colour_maps_are_read_as_grey() {
+        let rgb = Field::from_vec(Shape::d2(2, 2, 3), vec![1.0; 12]).unwrap();
+        let mesh = height_map_mesh(&rgb, 1.0).unwrap();
+        assert!(mesh.positions.iter().all(|p| (p[1] - 1.0).abs() < 1e-6));
+    }
+
+    fn quad() -> Mesh {
+        Mesh {
+            positions: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]],
+            normals: vec![],
+            uvs: vec![],
+            indices: vec![0, 1, 2, 2, 1, 3],
+        }
+    }
+
+    #[test]
+    fn prepare_fills_in_missing_normals() {
+        let p = prepare_mesh(&quad()).unwrap();
+        assert_eq!(p.vertices.len(), 4);
+        assert!(p.vertices.iter().all(|v| v[3..] == [0.0, 0.0, 1.0]));
+        assert_eq!(p.bounds.unwrap().max, glam::Vec3::new(1.0, 1.0, 0.0));
+    }
+
+    #[test]
+    fn prepare_rejects_broken_meshes() {
+        let mut m = quad();
+        m.indices.push(0);
+        assert_eq!(prepare_mesh(&m), Err(MeshError::IndexCount { indices: 7 }));
+        let mut m = quad();
+        m.indices[4] = 4;
+        assert_eq!(
+            prepare_mesh(&m),
+            Err(MeshError::IndexOutOfRange {
+                at: 4,
+                value: 4,
+                vertices: 4
+            })
+        );
+        let empty = prepare_mesh(&Mesh::default()).unwrap();
+        assert!(empty.vertices.is_empty() && empty.bounds.is_none());
+    }
+
+    #[test]
+    fn edges_are_unique_and_keep_the_border() {
+        // Two triangles sharing the edge 1–2: 5 edges, the shared one once.
+        assert_eq!(
+            edge_indices(&quad().indices),
+            vec![0, 1, 0, 2, 1, 2, 1, 3, 2, 3]
+        );
+        assert_eq!(
+            edge_indices(&[4, 4, 5]),
+            vec![4, 5],
+            "degenerate edges dropped"
+        );
+        // A closed grid-like mesh: E = 3F/2 for a closed surface (tetrahedron: 4 faces, 6 edges).
+        let tet = [0, 1, 2, 0, 3, 1, 1, 3, 2, 2, 3, 0];
+        assert_eq!(edge_indices(&tet).len(), 2 * 6);
+    }
+}

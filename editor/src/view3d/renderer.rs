@@ -1,0 +1,615 @@
+//! The GPU side: pipelines (shared per device through egui-wgpu's callback resources), the
+//! offscreen colour + depth target, mesh and texture buffers, and the paint callback that draws
+//! the scene into the target from `prepare()`.
+
+use std::sync::Arc;
+
+use egui_wgpu::wgpu;
+use wgpu::util::DeviceExt;
+
+use super::geometry::{MeshError, PreparedMesh, Vertex};
+
+/// The offscreen colour format: egui samples textures as gamma-encoded values, so the shader
+/// writes sRGB-encoded bytes into a plain `Rgba8Unorm` target.
+pub(crate) const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Multisampling of the offscreen target (4 is guaranteed for both formats by WebGPU).
+const MSAA_SAMPLES: u32 = 4;
+/// Background of the viewport, sRGB-encoded (egui's dark panel grey, a little darker).
+pub(crate) const BACKGROUND: wgpu::Color = wgpu::Color {
+    r: 0.09,
+    g: 0.09,
+    b: 0.10,
+    a: 1.0,
+};
+
+/// The shader's uniform block (`Uniforms` in shader.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct Uniforms {
+    pub view_proj: [[f32; 4]; 4],
+    /// xyz toward the light, w the ambient fraction.
+    pub light: [f32; 4],
+    pub base_colour: [f32; 4],
+    pub line_colour: [f32; 4],
+    /// x texture repeats per unit, y blend sharpness, z 1 with a texture.
+    pub params: [f32; 4],
+}
+
+/// Render pipelines and the bind group layout, one set per device.
+#[derive(Debug)]
+pub(crate) struct Pipelines {
+    fill: wgpu::RenderPipeline,
+    lines: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+}
+
+impl Pipelines {
+    /// The pipelines of `render_state`'s device, created on first use and kept in egui-wgpu's
+    /// callback resources so that every viewer on that device shares them.
+    pub(crate) fn shared(render_state: &egui_wgpu::RenderState) -> Arc<Self> {
+        let mut renderer = render_state.renderer.write();
+        let resources = &mut renderer.callback_resources;
+        if let Some(p) = resources.get::<Arc<Pipelines>>() {
+            return Arc::clone(p);
+        }
+        let p = Arc::new(Pipelines::new(&render_state.device));
+        resources.insert(Arc::clone(&p));
+        p
+    }
+
+    fn new(device: &wgpu::Device) -> Self {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("view3d"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("shader.wgsl").into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("view3d"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: wgpu::BufferSize::new(size_of::<Uniforms>() as u64),
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        multisampled: false,
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("view3d"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let vertex_layout = [Some(wgpu::VertexBufferLayout {
+            array_stride: size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+        })];
+        let pipeline = |label, vs, fs, topology, bias| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some(vs),
+                    buffers: &vertex_layout,
+                    compilation_options: Default::default(),
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology,
+                    // Open meshes (terrain, clipped volumes) are seen from both sides.
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                    stencil: wgpu::StencilState::default(),
+                    bias,
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: MSAA_SAMPLES,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some(fs),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: COLOUR_FORMAT,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                    compilation_options: Default::default(),
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        // The filled surface is pushed back a little (slope-scaled, so grazing triangles too) so
+        // that the wireframe's lines, drawn at their true depth, win the depth test on it.
+        let fill_bias = wgpu::DepthBiasState {
+            constant: 2,
+            slope_scale: 1.5,
+            clamp: 0.0,
+        };
+        let fill = pipeline(
+            "view3d fill",
+            "vs_mesh",
+            "fs_mesh",
+            wgpu::PrimitiveTopology::TriangleList,
+            fill_bias,
+        );
+        let lines = pipeline(
+            "view3d lines",
+            "vs_line",
+            "fs_line",
+            wgpu::PrimitiveTopology::LineList,
+            wgpu::DepthBiasState::default(),
+        );
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("view3d texture"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::Repeat,
+            address_mode_w: wgpu::AddressMode::Repeat,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            ..Default::default()
+        });
+        Pipelines {
+            fill,
+            lines,
+            layout,
+            sampler,
+        }
+    }
+}
+
+/// The offscreen target: a multisampled colour and depth buffer, resolved into a texture that
+/// egui draws like any image.
+#[derive(Debug)]
+pub(crate) struct Target {
+    pub size: [u32; 2],
+    msaa: wgpu::TextureView,
+    depth: wgpu::TextureView,
+    resolved: wgpu::TextureView,
+    pub texture_id: egui::TextureId,
+}
+
+impl Target {
+    /// A target of `size` pixels, registered with egui under `reuse` (when given) or a new id.
+    pub(crate) fn new(
+        render_state: &egui_wgpu::RenderState,
+        size: [u32; 2],
+        reuse: Option<egui::TextureId>,
+    ) -> Self {
+        let device = &render_state.device;
+        let texture = |label, format, samples, usage| {
+            device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size: wgpu::Extent3d {
+                        width: size[0],
+                        height: size[1],
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: samples,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage,
+                    view_formats: &[],
+                })
+                .create_view(&wgpu::TextureViewDescriptor::default())
+        };
+        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let msaa = texture("view3d colour", COLOUR_FORMAT, MSAA_SAMPLES, attachment);
+        let depth = texture("view3d depth", DEPTH_FORMAT, MSAA_SAMPLES, attachment);
+        let resolved = texture(
+            "view3d resolved",
+            COLOUR_FORMAT,
+            1,
+            attachment | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        let mut renderer = render_state.renderer.write();
+        // One target pixel per screen pixel: nearest sampling keeps it sharp.
+        let filter = wgpu::FilterMode::Nearest;
+        let texture_id = match reuse {
+            Some(id) => {
+                renderer.update_egui_texture_from_wgpu_texture(device, &resolved, filter, id);
+                id
+            }
+            None => renderer.register_native_texture(device, &resolved, filter),
+        };
+        Target {
+            size,
+            msaa,
+            depth,
+            resolved,
+            texture_id,
+        }
+    }
+}
+
+/// A mesh on the GPU, and its wireframe once asked for.
+#[derive(Debug)]
+pub(crate) struct GpuMesh {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    index_count: u32,
+    edges: Option<(wgpu::Buffer, u32)>,
+}
+
+/// Refuses buffers the device cannot hold (a 500k-triangle mesh needs about 6 MB each).
+fn check_size(device: &wgpu::Device, bytes: usize) -> Result<(), MeshError> {
+    let max = device.limits().max_buffer_size;
+    match u64::try_from(bytes) {
+        Ok(b) if b <= max => Ok(()),
+        _ => Err(MeshError::TooBig {
+            bytes: bytes as u64,
+            max,
+        }),
+    }
+}
+
+fn count_u32(len: usize, device: &wgpu::Device) -> Result<u32, MeshError> {
+    u32::try_from(len).map_err(|_| MeshError::TooBig {
+        bytes: len as u64 * 4,
+        max: device.limits().max_buffer_size,
+    })
+}
+
+impl GpuMesh {
+    pub(crate) fn upload(device: &wgpu::Device, mesh: &PreparedMesh) -> Result<Self, MeshError> {
+        let vertex_bytes: &[u8] = bytemuck::cast_slice(&mesh.vertices);
+        let index_bytes: &[u8] = bytemuck::cast_slice(&mesh.indices);
+        check_size(device, vertex_bytes.len())?;
+        check_size(device, index_bytes.len())?;
+        let index_count = count_u32(mesh.indices.len(), device)?;
+        let buffer = |label, contents, usage| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage,
+            })
+        };
+        // Zero-sized buffers are invalid: an empty mesh gets one unused vertex and index.
+        let (vertex_bytes, index_bytes) = if index_count == 0 {
+            (&[0u8; 24][..], &[0u8; 4][..])
+        } else {
+            (vertex_bytes, index_bytes)
+        };
+        Ok(GpuMesh {
+            vertices: buffer("view3d vertices", vertex_bytes, wgpu::BufferUsages::VERTEX),
+            indices: buffer("view3d indices", index_bytes, wgpu::BufferUsages::INDEX),
+            index_count,
+            edges: None,
+        })
+    }
+
+    pub(crate) fn has_edges(&self) -> bool {
+        self.edges.is_some()
+    }
+
+    /// Uploads the wireframe's line list (see [`super::geometry::edge_indices`]).
+    pub(crate) fn set_edges(
+        &mut self,
+        device: &wgpu::Device,
+        edges: &[u32],
+    ) -> Result<(), MeshError> {
+        let bytes: &[u8] = bytemuck::cast_slice(edges);
+        check_size(device, bytes.len())?;
+        let count = count_u32(edges.len(), device)?;
+        let bytes = if count == 0 { &[0u8; 4][..] } else { bytes };
+        let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("view3d edges"),
+            contents: bytes,
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        self.edges = Some((buffer, count));
+        Ok(())
+    }
+}
+
+/// Why a texture was not uploaded.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum TextureError {
+    /// `bytes` is not `width · height · 4`.
+    Length {
+        width: u32,
+        height: u32,
+        bytes: usize,
+    },
+    /// A side is 0 or larger than the device allows (`max`).
+    Size { width: u32, height: u32, max: u32 },
+}
+
+impl core::fmt::Display for TextureError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            TextureError::Length {
+                width,
+                height,
+                bytes,
+            } => write!(
+                f,
+                "a {width} × {height} RGBA8 texture needs {} bytes, not {bytes}",
+                { u64::from(*width) * u64::from(*height) * 4 }
+            ),
+            TextureError::Size { width, height, max } => {
+                write!(f, "a {width} × {height} texture is outside 1 ..= {max}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for TextureError {}
+
+/// The albedo texture (with its mip chain) or a 1 × 1 white one, the uniform buffer, and the
+/// bind group joining them.
+#[derive(Debug)]
+pub(crate) struct Material {
+    uniforms: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    pub has_texture: bool,
+}
+
+impl Material {
+    /// A material with the sRGB-encoded RGBA8 texture `rgba` (`None`: white, unused).
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        pipelines: &Pipelines,
+        rgba: Option<(u32, u32, &[u8])>,
+    ) -> Result<Self, TextureError> {
+        let white = (1, 1, &[255u8; 4][..]);
+        let (width, height, bytes) = rgba.unwrap_or(white);
+        let max = device.limits().max_texture_dimension_2d;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(TextureError::Size { width, height, max });
+        }
+        if u64::from(width) * u64::from(height) * 4 != bytes.len() as u64 {
+            return Err(TextureError::Length {
+                width,
+                height,
+                bytes: bytes.len(),
+            });
+        }
+        let mips = mip_chain(width, height, bytes.to_vec());
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("view3d albedo"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: mips.len() as u32,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            // The bytes are display values: sampling decodes them to linear light for shading.
+            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        for (level, (w, h, data)) in mips.iter().enumerate() {
+            queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &texture,
+                    mip_level: level as u32,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                data,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(w * 4),
+                    rows_per_image: Some(*h),
+                },
+                wgpu::Extent3d {
+                    width: *w,
+                    height: *h,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("view3d uniforms"),
+            size: size_of::<Uniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("view3d"),
+            layout: &pipelines.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniforms.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&pipelines.sampler),
+                },
+            ],
+        });
+        Ok(Material {
+            uniforms,
+            bind_group,
+            has_texture: rgba.is_some(),
+        })
+    }
+}
+
+/// The mip chain of an RGBA8 image down to 1 × 1: each level the 2 × 2 box average of the one
+/// above (odd sides clamp their last row/column), rounded to nearest. Averaging the encoded
+/// bytes rather than linear light darkens high-contrast detail slightly in the small mips; for
+/// a preview that is not worth the conversions.
+pub(crate) fn mip_chain(width: u32, height: u32, rgba: Vec<u8>) -> Vec<(u32, u32, Vec<u8>)> {
+    let mut levels = vec![(width, height, rgba)];
+    while let Some((w, h, above)) = levels.last().filter(|(w, h, _)| *w > 1 || *h > 1) {
+        let (w, h) = (*w as usize, *h as usize);
+        let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+        let mut next = Vec::with_capacity(nw * nh * 4);
+        for y in 0..nh {
+            let (y0, y1) = ((2 * y).min(h - 1), (2 * y + 1).min(h - 1));
+            for x in 0..nw {
+                let (x0, x1) = ((2 * x).min(w - 1), (2 * x + 1).min(w - 1));
+                for c in 0..4 {
+                    let at = |x: usize, y: usize| u32::from(above[(y * w + x) * 4 + c]);
+                    let sum = at(x0, y0) + at(x1, y0) + at(x0, y1) + at(x1, y1);
+                    next.push(((sum + 2) / 4) as u8);
+                }
+            }
+        }
+        levels.push((nw as u32, nh as u32, next));
+    }
+    levels
+}
+
+/// One frame of the viewer, handed to egui-wgpu: `prepare()` writes the uniforms and renders
+/// the scene into the offscreen target on egui's encoder, before egui's own render pass samples
+/// that target as an image. `paint()` has nothing left to do.
+pub(crate) struct DrawCallback {
+    pipelines: Arc<Pipelines>,
+    msaa: wgpu::TextureView,
+    depth: wgpu::TextureView,
+    resolved: wgpu::TextureView,
+    uniform_buffer: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    /// Vertices, triangle indices and their count; `None` draws only the background.
+    mesh: Option<(wgpu::Buffer, wgpu::Buffer, u32)>,
+    /// The wireframe's line indices and their count, when it is on.
+    lines: Option<(wgpu::Buffer, u32)>,
+    uniforms: Uniforms,
+}
+
+impl DrawCallback {
+    pub(crate) fn new(
+        pipelines: &Arc<Pipelines>,
+        target: &Target,
+        material: &Material,
+        mesh: Option<&GpuMesh>,
+        wireframe: bool,
+        uniforms: Uniforms,
+    ) -> Self {
+        DrawCallback {
+            pipelines: Arc::clone(pipelines),
+            msaa: target.msaa.clone(),
+            depth: target.depth.clone(),
+            resolved: target.resolved.clone(),
+            uniform_buffer: material.uniforms.clone(),
+            bind_group: material.bind_group.clone(),
+            mesh: mesh.map(|m| (m.vertices.clone(), m.indices.clone(), m.index_count)),
+            lines: mesh
+                .filter(|_| wireframe)
+                .and_then(|m| m.edges.as_ref())
+                .map(|(b, n)| (b.clone(), *n)),
+            uniforms,
+        }
+    }
+}
+
+impl egui_wgpu::CallbackTrait for DrawCallback {
+    fn prepare(
+        &self,
+        _device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        _screen_descriptor: &egui_wgpu::ScreenDescriptor,
+        egui_encoder: &mut wgpu::CommandEncoder,
+        _callback_resources: &mut egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        queue.write_buffer(&self.uniform_buffer, 0, bytemuck::bytes_of(&self.uniforms));
+        let mut pass = egui_encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("view3d"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &self.msaa,
+                resolve_target: Some(&self.resolved),
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(BACKGROUND),
+                    store: wgpu::StoreOp::Discard,
+                },
+                depth_slice: None,
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &self.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            ..Default::default()
+        });
+        if let Some((vertices, indices, count)) = &self.mesh {
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.set_vertex_buffer(0, vertices.slice(..));
+            pass.set_pipeline(&self.pipelines.fill);
+            pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..*count, 0, 0..1);
+            if let Some((edges, count)) = &self.lines {
+                pass.set_pipeline(&self.pipelines.lines);
+                pass.set_index_buffer(edges.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..*count, 0, 0..1);
+            }
+        }
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        _render_pass: &mut wgpu::RenderPass<'static>,
+        _callback_resources: &egui_wgpu::CallbackResources,
+    ) {
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uniform_block_matches_the_shader() {
+        // mat4x4 + four vec4: std140-compatible without padding.
+        assert_eq!(size_of::<Uniforms>(), 64 + 4 * 16);
+        assert_eq!(size_of::<Vertex>(), 24);
+    }
+
+    #[test]
+    fn mip_chain_halves_down_to_one_pixel() {
+        let rgba: Vec<u8> = (0..5 * 3)
+            .flat_map(|i| [i as u8 * 10, 0, 255, 255])
+            .collect();
+        let mips = mip_chain(5, 3, rgba);
+        let sizes: Vec<_> = mips.iter().map(|(w, h, d)| (*w, *h, d.len())).collect();
+        assert_eq!(sizes, vec![(5, 3, 60), (2, 1, 8), (1, 1, 4)]);
+        // Level 1, pixel 0: the average of source pixels 0, 1, 5, 6 → (0+10+50+60)/4 = 30.
+        assert_eq!(&mips[1].2[..4], &[30, 0, 255, 255]);
+    }
+}
