@@ -79,6 +79,12 @@ fn sphere(stacks: u32, slices: u32) -> Mesh {
 const BACKGROUND: [u8; 3] = [23, 23, 26];
 
 fn pixel(img: &RgbaImage, p: Pos2) -> [u8; 3] {
+    assert!(
+        p.x >= 0.0 && p.y >= 0.0 && (p.x as u32) < img.width() && (p.y as u32) < img.height(),
+        "{p:?} outside the {}×{} image",
+        img.width(),
+        img.height()
+    );
     let px = img.get_pixel(p.x as u32, p.y as u32).0;
     [px[0], px[1], px[2]]
 }
@@ -111,9 +117,14 @@ fn sphere_is_lit_framed_and_counted() {
     let mut harness = harness(|v| v.set_mesh(Arc::new(sphere(24, 48))));
     assert_eq!(harness.state().view.triangle_count(), 2 * 24 * 48);
     harness.get_by_label("2\u{2009}304 triangles");
+    snapshot(&mut harness, "view3d_sphere");
     let img = harness.render().unwrap();
     let vp = harness.state().viewport;
     assert!(vp.height() > 150.0, "viewport {vp:?}");
+    assert!(
+        vp.right() <= 320.0,
+        "the toolbar widened the viewer: {vp:?}"
+    );
     let centre = pixel(&img, vp.center());
     assert!(
         !is_background(centre) && brightness(centre) > 100,
@@ -131,7 +142,6 @@ fn sphere_is_lit_framed_and_counted() {
     let ul = brightness(pixel(&img, vp.center() + vec2(-r, -r) * 0.7));
     let lr = brightness(pixel(&img, vp.center() + vec2(r, r) * 0.7));
     assert!(ul > lr + 30, "upper left {ul}, lower right {lr}");
-    snapshot(&mut harness, "view3d_sphere");
 }
 
 #[test]
@@ -139,18 +149,32 @@ fn wireframe_draws_dark_edges_over_the_surface() {
     let mut harness = harness(|v| v.set_mesh(Arc::new(sphere(12, 24))));
     let plain = harness.render().unwrap();
     harness.get_by_label("Wireframe").click();
+    harness.remove_cursor();
     harness.run();
     assert!(harness.state().view.options().wireframe);
+    snapshot(&mut harness, "view3d_sphere_wireframe");
     let wire = harness.render().unwrap();
     let vp = harness.state().viewport;
-    // Inside the sphere's silhouette, some pixels got darker (the edges); the background did not.
+    // Inside the sphere's silhouette, some pixels got darker (the edges); the background more
+    // than two pixels away from the sphere did not change (the lines' antialiasing may spill a
+    // pixel over the silhouette).
+    let background_around = |x: u32, y: u32| {
+        (x - 2..=x + 2).all(|x| {
+            (y - 2..=y + 2).all(|y| {
+                let p = plain.get_pixel(x, y).0;
+                is_background([p[0], p[1], p[2]])
+            })
+        })
+    };
     let mut darker = 0;
-    for y in vp.top() as u32..vp.bottom() as u32 {
-        for x in vp.left() as u32..vp.right() as u32 {
+    for y in vp.top() as u32 + 2..vp.bottom() as u32 - 2 {
+        for x in vp.left() as u32 + 2..vp.right() as u32 - 2 {
             let (a, b) = (plain.get_pixel(x, y).0, wire.get_pixel(x, y).0);
-            if is_background([a[0], a[1], a[2]]) {
+            if background_around(x, y) {
                 assert_eq!(a, b, "background changed at {x}, {y}");
-            } else if brightness([b[0], b[1], b[2]]) + 40 < brightness([a[0], a[1], a[2]]) {
+            } else if !is_background([a[0], a[1], a[2]])
+                && brightness([b[0], b[1], b[2]]) + 40 < brightness([a[0], a[1], a[2]])
+            {
                 darker += 1;
             }
         }
@@ -178,6 +202,7 @@ fn texture_is_applied_triplanar() {
         v.set_mesh(Arc::new(sphere(24, 48)));
         v.set_texture(Some(checkerboard()));
     });
+    snapshot(&mut harness, "view3d_sphere_textured");
     let img = harness.render().unwrap();
     let vp = harness.state().viewport;
     // Across the middle of the sphere the checkers alternate: both dark and bright pixels.
@@ -198,9 +223,6 @@ fn texture_is_applied_triplanar() {
     harness.run();
     let after = changes(&harness.render().unwrap());
     assert!(after > before * 2, "{before} → {after} changes");
-    harness.state_mut().view.options_mut().texture_scale = 1.0;
-    harness.run();
-    snapshot(&mut harness, "view3d_sphere_textured");
 }
 
 /// Two quads facing +z, the near one (z = 1) lit, the far one (z = 0, drawn last) with its
@@ -228,18 +250,15 @@ fn depth_test_keeps_the_near_surface_in_front() {
         let cam = v.camera_mut();
         (cam.yaw, cam.pitch) = (0.0, 0.0);
     });
+    snapshot(&mut harness, "view3d_depth");
     let img = harness.render().unwrap();
     let vp = harness.state().viewport;
     let centre = brightness(pixel(&img, vp.center()));
     // The far quad shows around the near one, unlit (ambient only).
-    let r = vp.height() * 0.25;
-    let far = brightness(pixel(&img, vp.center() + vec2(0.0, r * 1.5)));
-    assert!(!is_background(pixel(
-        &img,
-        vp.center() + vec2(0.0, r * 1.5)
-    )));
+    let around = vp.center() + vec2(0.0, 0.22 * vp.height());
+    let far = brightness(pixel(&img, around));
+    assert!(!is_background(pixel(&img, around)));
     assert!(centre > far + 60, "near {centre}, far {far}");
-    snapshot(&mut harness, "view3d_depth");
 }
 
 #[test]
@@ -258,13 +277,13 @@ fn height_map_shows_as_a_relief() {
     let triangles = 2 * (w - 1) * (h - 1);
     assert_eq!(harness.state().view.triangle_count(), triangles as usize);
     harness.get_by_label("5\u{2009}922 triangles");
+    snapshot(&mut harness, "view3d_height_map");
     let img = harness.render().unwrap();
     let vp = harness.state().viewport;
     assert!(!is_background(pixel(&img, vp.center())));
     for c in corners(vp) {
         assert!(is_background(pixel(&img, c)), "corner {c:?}");
     }
-    snapshot(&mut harness, "view3d_height_map");
 }
 
 #[test]
@@ -317,4 +336,45 @@ fn drag_orbits_scroll_zooms_double_click_frames() {
     let reframed = *harness.state().view.camera();
     assert!((reframed.distance - framed.distance).abs() < 1e-4);
     assert_eq!(reframed.target, framed.target);
+}
+
+/// A 512k-triangle mesh (the size of a 128³ marching-cubes cave) uploads once, not per frame,
+/// and redrawing it is cheap. Prints the timings (`--nocapture`) for BENCHMARKS-style notes.
+#[test]
+fn big_mesh_uploads_once() {
+    let mesh = Arc::new(sphere(512, 500));
+    assert_eq!(mesh.triangle_count(), 512_000);
+    let mut harness = harness(|v| v.set_mesh(Arc::clone(&mesh)));
+    let stats = harness.state().view.stats();
+    assert_eq!(stats.mesh_uploads, 1);
+    let t = std::time::Instant::now();
+    harness.render().unwrap();
+    let first_frame = t.elapsed();
+    let t = std::time::Instant::now();
+    for _ in 0..5 {
+        // Setting the same Arc every frame, as a caller with a cached mesh would, is free.
+        harness.state_mut().view.set_mesh(Arc::clone(&mesh));
+        harness.state_mut().view.camera_mut().orbit(5.0, 0.0);
+        harness.run();
+        harness.render().unwrap();
+    }
+    let per_frame = t.elapsed() / 5;
+    assert_eq!(
+        harness.state().view.stats().mesh_uploads,
+        1,
+        "uploaded again"
+    );
+    harness.get_by_label("Wireframe").click();
+    harness.run();
+    let edges = harness.state().view.stats().last_edges;
+    let t = std::time::Instant::now();
+    harness.render().unwrap();
+    let wire_frame = t.elapsed();
+    eprintln!(
+        "512k triangles, {}x{} px: upload {:?}, first frame {first_frame:?}, frame {per_frame:?}, \
+         edge list {edges:?}, wireframe frame {wire_frame:?}",
+        harness.state().viewport.width(),
+        harness.state().viewport.height(),
+        stats.last_upload,
+    );
 }

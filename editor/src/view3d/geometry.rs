@@ -105,7 +105,7 @@ pub struct PreparedMesh {
 /// adjacent triangles' cross products, normalised), so a mesh with no normals still shades.
 pub fn prepare_mesh(mesh: &Mesh) -> Result<PreparedMesh, MeshError> {
     let vertices = mesh.positions.len();
-    if mesh.indices.len() % 3 != 0 {
+    if !mesh.indices.len().is_multiple_of(3) {
         return Err(MeshError::IndexCount {
             indices: mesh.indices.len(),
         });

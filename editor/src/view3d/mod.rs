@@ -57,4 +57,4 @@ pub use geometry::{
     HEIGHT_MAP_SCALE, MeshError, PreparedMesh, Vertex, edge_indices, height_map_mesh, prepare_mesh,
 };
 pub use renderer::TextureError;
-pub use viewer::{View3d, View3dOptions};
+pub use viewer::{View3d, View3dOptions, View3dStats};

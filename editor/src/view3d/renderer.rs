@@ -601,6 +601,35 @@ mod tests {
         assert_eq!(size_of::<Vertex>(), 24);
     }
 
+    /// The shader parses and validates without a GPU (wgpu would only report it at run time).
+    #[test]
+    fn shader_validates() {
+        use wgpu::naga;
+        let module = naga::front::wgsl::parse_str(include_str!("shader.wgsl")).unwrap();
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::empty(),
+        )
+        .validate(&module)
+        .unwrap();
+        let entry_points: Vec<_> = module
+            .entry_points
+            .iter()
+            .map(|e| e.name.as_str())
+            .collect();
+        assert_eq!(entry_points, ["vs_mesh", "fs_mesh", "vs_line", "fs_line"]);
+        // The uniform block is as large as the Rust struct.
+        let (_, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some("Uniforms"))
+            .unwrap();
+        assert_eq!(
+            ty.inner.size(module.to_ctx()) as usize,
+            size_of::<Uniforms>()
+        );
+    }
+
     #[test]
     fn mip_chain_halves_down_to_one_pixel() {
         let rgba: Vec<u8> = (0..5 * 3)

@@ -3,6 +3,7 @@
 //! the image of the offscreen target to the painter.
 
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use egui::{PointerButton, Sense, Ui};
 use glam::Vec3;
@@ -42,6 +43,19 @@ impl Default for View3dOptions {
     }
 }
 
+/// Counters for a status line and for tests.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct View3dStats {
+    /// Triangles of the mesh on the GPU.
+    pub triangles: usize,
+    /// Meshes uploaded so far (one per [`View3d::set_mesh`] of a new mesh that was then drawn).
+    pub mesh_uploads: u64,
+    /// Wall time of the last mesh upload (check, interleave, buffer creation).
+    pub last_upload: Duration,
+    /// Wall time of the last wireframe edge list (build and upload).
+    pub last_edges: Duration,
+}
+
 /// A texture waiting to be uploaded on the next [`View3d::ui`].
 type PendingTexture = Option<(u32, u32, Vec<u8>)>;
 
@@ -58,7 +72,7 @@ pub struct View3d {
     uploaded: u64,
     gpu_mesh: Option<GpuMesh>,
     bounds: Option<Aabb>,
-    triangles: usize,
+    stats: View3dStats,
     /// Frame the camera on the next upload (the first mesh, or after [`View3d::frame`]).
     frame_on_upload: bool,
     frame_now: bool,
@@ -75,7 +89,7 @@ impl core::fmt::Debug for View3d {
             .field("camera", &self.camera)
             .field("options", &self.options)
             .field("revision", &self.revision)
-            .field("triangles", &self.triangles)
+            .field("stats", &self.stats)
             .field("error", &self.error)
             .finish_non_exhaustive()
     }
@@ -94,7 +108,7 @@ impl View3d {
             uploaded: 0,
             gpu_mesh: None,
             bounds: None,
-            triangles: 0,
+            stats: View3dStats::default(),
             frame_on_upload: true,
             frame_now: false,
             pending_texture: Some(None),
@@ -161,7 +175,11 @@ impl View3d {
 
     /// Triangles of the mesh on the GPU.
     pub fn triangle_count(&self) -> usize {
-        self.triangles
+        self.stats.triangles
+    }
+
+    pub fn stats(&self) -> View3dStats {
+        self.stats
     }
 
     /// Why the last mesh or texture could not be shown, if it could not.
@@ -174,7 +192,8 @@ impl View3d {
     /// pinch zooms; double-click frames.
     pub fn ui(&mut self, ui: &mut Ui) -> egui::Response {
         self.toolbar_ui(ui);
-        let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
+        let size = ui.available_size().max(egui::vec2(16.0, 16.0));
+        let (rect, response) = ui.allocate_exact_size(size, Sense::click_and_drag());
         self.upload();
         self.input(ui, &response, rect);
         self.paint(ui, rect);
@@ -182,7 +201,9 @@ impl View3d {
     }
 
     fn toolbar_ui(&mut self, ui: &mut Ui) {
-        ui.horizontal(|ui| {
+        // Wrapped, so a narrow panel grows the toolbar downward instead of widening the viewer.
+        ui.horizontal_wrapped(|ui| {
+            ui.label(triangle_label(self.stats.triangles));
             ui.checkbox(&mut self.options.wireframe, "Wireframe");
             if ui
                 .button("Frame")
@@ -193,14 +214,18 @@ impl View3d {
             }
             let textured = self.material.as_ref().is_some_and(|m| m.has_texture)
                 || matches!(self.pending_texture, Some(Some(_)));
+            // Each widget on its own (no nested scope), so each can wrap to the next row.
+            let label = egui::Label::new("Texture scale").wrap_mode(egui::TextWrapMode::Extend);
+            let hint = "Texture repeats per unit (the mesh spans about one unit)";
+            ui.add_enabled(textured, label).on_hover_text(hint);
             ui.add_enabled(
                 textured,
-                egui::Slider::new(&mut self.options.texture_scale, 0.125..=64.0)
-                    .logarithmic(true)
-                    .text("Texture scale"),
+                egui::DragValue::new(&mut self.options.texture_scale)
+                    .range(0.125..=64.0)
+                    .speed(0.02)
+                    .max_decimals(3),
             )
-            .on_hover_text("Texture repeats per unit (the mesh spans about one unit)");
-            ui.label(triangle_label(self.triangles));
+            .on_hover_text(hint);
         });
     }
 
@@ -225,6 +250,7 @@ impl View3d {
         if self.uploaded != self.revision {
             self.uploaded = self.revision;
             self.error = None;
+            let start = Instant::now();
             let result = match &self.mesh {
                 None => Ok(None),
                 Some(mesh) => prepare_mesh(mesh).and_then(|prepared| {
@@ -236,17 +262,19 @@ impl View3d {
                 Ok(Some((gpu, bounds, triangles))) => {
                     self.gpu_mesh = Some(gpu);
                     self.bounds = bounds;
-                    self.triangles = triangles;
+                    self.stats.triangles = triangles;
+                    self.stats.mesh_uploads += 1;
+                    self.stats.last_upload = start.elapsed();
                     if self.frame_on_upload && bounds.is_some() {
                         self.frame_on_upload = false;
                         self.frame_now = true;
                     }
                 }
                 Ok(None) => {
-                    (self.gpu_mesh, self.bounds, self.triangles) = (None, None, 0);
+                    (self.gpu_mesh, self.bounds, self.stats.triangles) = (None, None, 0);
                 }
                 Err(e) => {
-                    (self.gpu_mesh, self.bounds, self.triangles) = (None, None, 0);
+                    (self.gpu_mesh, self.bounds, self.stats.triangles) = (None, None, 0);
                     self.error = Some(e.to_string());
                 }
             }
@@ -254,10 +282,13 @@ impl View3d {
         if self.options.wireframe
             && let (Some(gpu), Some(mesh)) = (&mut self.gpu_mesh, &self.mesh)
             && !gpu.has_edges()
-            && let Err(e) = gpu.set_edges(device, &edge_indices(&mesh.indices))
         {
-            self.error = Some(e.to_string());
-            self.options.wireframe = false;
+            let start = Instant::now();
+            if let Err(e) = gpu.set_edges(device, &edge_indices(&mesh.indices)) {
+                self.error = Some(e.to_string());
+                self.options.wireframe = false;
+            }
+            self.stats.last_edges = start.elapsed();
         }
     }
 
@@ -356,7 +387,7 @@ fn triangle_label(n: usize) -> String {
     let digits = n.to_string();
     let mut grouped = String::new();
     for (i, c) in digits.chars().enumerate() {
-        if i > 0 && (digits.len() - i) % 3 == 0 {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
             grouped.push('\u{2009}');
         }
         grouped.push(c);
