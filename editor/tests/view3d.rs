@@ -331,6 +331,7 @@ fn drag_orbits_scroll_zooms_double_click_frames() {
     );
 
     // The Frame button restores the framing distance and target (the direction stays).
+    harness.remove_cursor();
     harness.get_by_label("Frame").click();
     harness.run();
     let reframed = *harness.state().view.camera();
@@ -377,4 +378,52 @@ fn big_mesh_uploads_once() {
         harness.state().viewport.height(),
         stats.last_upload,
     );
+}
+
+/// A marching-cubes mesh from the runtime (a lumpy ball, 48³): its winding and normals are the
+/// runtime's conventions, so a mismatch with the viewer's (a dark, inside-out surface) shows here.
+#[test]
+fn runtime_marching_cubes_mesh_is_lit() {
+    use grotto_runtime::ops::{Extract, MC, extract};
+    use grotto_runtime::par::Par;
+    let n = 48usize;
+    let density: Vec<f32> = (0..n * n * n)
+        .map(|i| {
+            let p = [i % n, (i / n) % n, i / (n * n)].map(|c| c as f32 / n as f32 - 0.5);
+            let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+            let lumps = 0.04 * (p[0] * 17.0).sin() * (p[1] * 13.0).sin() * (p[2] * 11.0).sin();
+            (0.5 - (r - 0.35 + lumps) * 8.0).clamp(0.0, 1.0)
+        })
+        .collect();
+    let job = Extract {
+        density: &density,
+        size: [n, n, n],
+        threshold: 0.5,
+        smooth: true,
+        scheme: &MC,
+        max_triangles: 1 << 20,
+        max_vertices: 1 << 20,
+    };
+    let mesh = extract(&job, &Par::SERIAL).unwrap();
+    assert!(mesh.triangle_count() > 5_000, "{}", mesh.triangle_count());
+    let mut harness = harness(|v| {
+        v.set_mesh(Arc::new(mesh));
+        v.set_texture(Some(checkerboard()));
+        v.options_mut().texture_scale = 2.0;
+    });
+    snapshot(&mut harness, "view3d_marching_cubes");
+    let img = harness.render().unwrap();
+    let vp = harness.state().viewport;
+    let centre = pixel(&img, vp.center() + vec2(-6.0, -6.0));
+    assert!(!is_background(centre), "centre {centre:?}");
+    for c in corners(vp) {
+        assert!(is_background(pixel(&img, c)), "corner {c:?}");
+    }
+    // Lit: the brightest pixel near the middle is much brighter than the unlit ambient level.
+    let brightest = (-20..20)
+        .flat_map(|dy| (-20..20).map(move |dx| vec2(dx as f32, dy as f32)))
+        .map(|d| brightness(pixel(&img, vp.center() + d)))
+        .max()
+        .unwrap();
+    assert!(brightest > 150, "brightest {brightest}");
 }

@@ -192,7 +192,10 @@ impl View3d {
     /// pinch zooms; double-click frames.
     pub fn ui(&mut self, ui: &mut Ui) -> egui::Response {
         self.toolbar_ui(ui);
-        let size = ui.available_size().max(egui::vec2(16.0, 16.0));
+        // In a layout without a bound (a sizing pass, a scroll area) take a default size.
+        let avail = ui.available_size();
+        let pick = |s: f32, default: f32| if s.is_finite() { s.max(16.0) } else { default };
+        let size = egui::vec2(pick(avail.x, 320.0), pick(avail.y, 240.0));
         let (rect, response) = ui.allocate_exact_size(size, Sense::click_and_drag());
         self.upload();
         self.input(ui, &response, rect);
