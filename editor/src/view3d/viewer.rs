@@ -381,6 +381,18 @@ impl View3d {
     }
 }
 
+impl Drop for View3d {
+    /// Frees the target's egui texture id (the GPU objects free themselves).
+    fn drop(&mut self) {
+        if let Some(target) = &self.target {
+            self.render_state
+                .renderer
+                .write()
+                .free_texture(&target.texture_id);
+        }
+    }
+}
+
 fn aspect(rect: egui::Rect) -> f32 {
     rect.width() / rect.height().max(1.0)
 }

@@ -1,0 +1,96 @@
+//! The 3D viewer in a real eframe window: a runtime terrain (a height map) or, with `--ball`, a
+//! lumpy marching-cubes ball, textured with a checkerboard. For looking at it by hand:
+//! `cargo run --example view3d [-- --ball]` (under Xvfb: see ENVIRONMENT.md).
+
+use std::sync::Arc;
+
+use grotto_editor::view3d::View3d;
+use grotto_runtime::ops::{Extract, MC, extract};
+use grotto_runtime::par::Par;
+use grotto_runtime::{Field, Shape};
+
+struct App {
+    view: View3d,
+}
+
+impl eframe::App for App {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        egui::CentralPanel::default().show(ui, |ui| {
+            self.view.ui(ui);
+        });
+    }
+}
+
+fn height_map() -> Option<Field> {
+    let (w, h) = (128u32, 128u32);
+    let data = (0..w * h).map(|i| {
+        let (x, y) = ((i % w) as f32 / w as f32, (i / w) as f32 / h as f32);
+        let t = std::f32::consts::TAU;
+        0.5 + 0.3 * (t * x).sin() * (t * y).cos() + 0.1 * (3.0 * t * x).cos() * (2.0 * t * y).sin()
+    });
+    Field::from_vec(Shape::d2(w, h, 1), data.collect())
+}
+
+fn ball() -> Option<grotto_runtime::field::Mesh> {
+    let n = 96usize;
+    let density: Vec<f32> = (0..n * n * n)
+        .map(|i| {
+            let p = [i % n, (i / n) % n, i / (n * n)].map(|c| c as f32 / n as f32 - 0.5);
+            let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+            let lumps = 0.04 * (p[0] * 17.0).sin() * (p[1] * 13.0).sin() * (p[2] * 11.0).sin();
+            (0.5 - (r - 0.35 + lumps) * 8.0).clamp(0.0, 1.0)
+        })
+        .collect();
+    let job = Extract {
+        density: &density,
+        size: [n, n, n],
+        threshold: 0.5,
+        smooth: true,
+        scheme: &MC,
+        max_triangles: 1 << 22,
+        max_vertices: 1 << 22,
+    };
+    extract(&job, &Par::SERIAL).ok()
+}
+
+fn checkerboard() -> (u32, u32, Vec<u8>) {
+    let px = (0..64 * 64).flat_map(|i| {
+        let v = if ((i % 64) / 8 + (i / 64) / 8) % 2 == 0 {
+            230
+        } else {
+            40
+        };
+        [v, v, v, 255]
+    });
+    (64, 64, px.collect())
+}
+
+fn main() -> eframe::Result {
+    let use_ball = std::env::args().any(|a| a == "--ball");
+    let options = eframe::NativeOptions {
+        renderer: eframe::Renderer::Wgpu,
+        viewport: egui::ViewportBuilder::default().with_inner_size([800.0, 600.0]),
+        ..Default::default()
+    };
+    eframe::run_native(
+        "Grotto view3d",
+        options,
+        Box::new(move |cc| {
+            let render_state = cc
+                .wgpu_render_state
+                .as_ref()
+                .ok_or("no wgpu render state")?;
+            let mut view = View3d::new(render_state);
+            if use_ball {
+                if let Some(mesh) = ball() {
+                    view.set_mesh(Arc::new(mesh));
+                }
+            } else if let Some(map) = height_map() {
+                view.set_height_map(&map)?;
+            }
+            view.set_texture(Some(checkerboard()));
+            view.options_mut().texture_scale = 4.0;
+            Ok(Box::new(App { view }))
+        }),
+    )
+}
