@@ -13,7 +13,8 @@ use super::geometry::{MeshError, PreparedMesh, Vertex};
 /// writes sRGB-encoded bytes into a plain `Rgba8Unorm` target.
 pub(crate) const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-/// Multisampling of the offscreen target (4 is guaranteed for both formats by WebGPU).
+/// Multisampling of the offscreen target where the adapter supports it for both formats (WebGPU
+/// guarantees 4; a downlevel adapter without it draws unsampled).
 const MSAA_SAMPLES: u32 = 4;
 /// Background of the viewport, sRGB-encoded (egui's dark panel grey, a little darker).
 pub(crate) const BACKGROUND: wgpu::Color = wgpu::Color {
@@ -39,6 +40,8 @@ pub(crate) struct Uniforms {
 /// Render pipelines and the bind group layout, one set per device.
 #[derive(Debug)]
 pub(crate) struct Pipelines {
+    /// Samples per pixel of the target these pipelines draw into: 4, or 1.
+    samples: u32,
     fill: wgpu::RenderPipeline,
     lines: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
@@ -54,12 +57,24 @@ impl Pipelines {
         if let Some(p) = resources.get::<Arc<Pipelines>>() {
             return Arc::clone(p);
         }
-        let p = Arc::new(Pipelines::new(&render_state.device));
+        let supports = |format| {
+            render_state
+                .adapter
+                .get_texture_format_features(format)
+                .flags
+                .sample_count_supported(MSAA_SAMPLES)
+        };
+        let samples = if supports(COLOUR_FORMAT) && supports(DEPTH_FORMAT) {
+            MSAA_SAMPLES
+        } else {
+            1
+        };
+        let p = Arc::new(Pipelines::new(&render_state.device, samples));
         resources.insert(Arc::clone(&p));
         p
     }
 
-    fn new(device: &wgpu::Device) -> Self {
+    fn new(device: &wgpu::Device, samples: u32) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("view3d"),
             source: wgpu::ShaderSource::Wgsl(include_str!("shader.wgsl").into()),
@@ -129,7 +144,7 @@ impl Pipelines {
                     bias,
                 }),
                 multisample: wgpu::MultisampleState {
-                    count: MSAA_SAMPLES,
+                    count: samples,
                     ..Default::default()
                 },
                 fragment: Some(wgpu::FragmentState {
@@ -178,6 +193,7 @@ impl Pipelines {
             ..Default::default()
         });
         Pipelines {
+            samples,
             fill,
             lines,
             layout,
@@ -187,11 +203,12 @@ impl Pipelines {
 }
 
 /// The offscreen target: a multisampled colour and depth buffer, resolved into a texture that
-/// egui draws like any image.
+/// egui draws like any image (without multisampling the colour is drawn into that texture).
 #[derive(Debug)]
 pub(crate) struct Target {
     pub size: [u32; 2],
-    msaa: wgpu::TextureView,
+    /// The multisampled colour buffer; `None` without multisampling.
+    msaa: Option<wgpu::TextureView>,
     depth: wgpu::TextureView,
     resolved: wgpu::TextureView,
     pub texture_id: egui::TextureId,
@@ -201,6 +218,7 @@ impl Target {
     /// A target of `size` pixels, registered with egui under `reuse` (when given) or a new id.
     pub(crate) fn new(
         render_state: &egui_wgpu::RenderState,
+        pipelines: &Pipelines,
         size: [u32; 2],
         reuse: Option<egui::TextureId>,
     ) -> Self {
@@ -224,8 +242,10 @@ impl Target {
                 .create_view(&wgpu::TextureViewDescriptor::default())
         };
         let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        let msaa = texture("view3d colour", COLOUR_FORMAT, MSAA_SAMPLES, attachment);
-        let depth = texture("view3d depth", DEPTH_FORMAT, MSAA_SAMPLES, attachment);
+        let samples = pipelines.samples;
+        let msaa =
+            (samples > 1).then(|| texture("view3d colour", COLOUR_FORMAT, samples, attachment));
+        let depth = texture("view3d depth", DEPTH_FORMAT, samples, attachment);
         let resolved = texture(
             "view3d resolved",
             COLOUR_FORMAT,
@@ -497,7 +517,7 @@ pub(crate) fn mip_chain(width: u32, height: u32, rgba: Vec<u8>) -> Vec<(u32, u32
 /// that target as an image. `paint()` has nothing left to do.
 pub(crate) struct DrawCallback {
     pipelines: Arc<Pipelines>,
-    msaa: wgpu::TextureView,
+    msaa: Option<wgpu::TextureView>,
     depth: wgpu::TextureView,
     resolved: wgpu::TextureView,
     uniform_buffer: wgpu::Buffer,
@@ -548,11 +568,16 @@ impl egui_wgpu::CallbackTrait for DrawCallback {
         let mut pass = egui_encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("view3d"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &self.msaa,
-                resolve_target: Some(&self.resolved),
+                view: self.msaa.as_ref().unwrap_or(&self.resolved),
+                resolve_target: self.msaa.as_ref().map(|_| &self.resolved),
                 ops: wgpu::Operations {
                     load: wgpu::LoadOp::Clear(BACKGROUND),
-                    store: wgpu::StoreOp::Discard,
+                    // The multisampled buffer is only needed until it is resolved.
+                    store: if self.msaa.is_some() {
+                        wgpu::StoreOp::Discard
+                    } else {
+                        wgpu::StoreOp::Store
+                    },
                 },
                 depth_slice: None,
             })],

@@ -332,7 +332,12 @@ impl View3d {
             .map(|s| ((s * ppp).round() as u32).clamp(1, MAX_TARGET_SIDE));
         if self.target.as_ref().is_none_or(|t| t.size != size) {
             let reuse = self.target.as_ref().map(|t| t.texture_id);
-            self.target = Some(Target::new(&self.render_state, size, reuse));
+            self.target = Some(Target::new(
+                &self.render_state,
+                &self.pipelines,
+                size,
+                reuse,
+            ));
         }
         let (Some(target), Some(material)) = (&self.target, &self.material) else {
             return;
