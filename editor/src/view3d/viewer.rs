@@ -138,7 +138,8 @@ impl View3d {
 
     /// Shows a 2D height field as a relief ([`super::height_map_mesh`] with
     /// [`HEIGHT_MAP_SCALE`]). Fields that are not 2D, or smaller than 2 × 2, are refused and the
-    /// current mesh stays.
+    /// current mesh stays. This builds the grid now (a 512² map: about 0.5M triangles), so call
+    /// it when the field changes, not every frame.
     pub fn set_height_map(&mut self, field: &Field) -> Result<(), MeshError> {
         let mesh = height_map_mesh(field, HEIGHT_MAP_SCALE)?;
         self.set_mesh(Arc::new(mesh));
@@ -354,10 +355,15 @@ impl View3d {
         painter.add(egui_wgpu::Callback::new_paint_callback(rect, callback));
         let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
         painter.image(target.texture_id, rect, uv, egui::Color32::WHITE);
+        paint_axes(
+            &painter,
+            &self.camera,
+            rect.left_bottom() + egui::vec2(28.0, -28.0),
+        );
         if let Some(error) = &self.error {
             painter.text(
-                rect.left_bottom() + egui::vec2(8.0, -8.0),
-                egui::Align2::LEFT_BOTTOM,
+                rect.left_top() + egui::vec2(8.0, 8.0),
+                egui::Align2::LEFT_TOP,
                 error,
                 egui::FontId::proportional(13.0),
                 ui.visuals().error_fg_color,
@@ -395,6 +401,31 @@ impl Drop for View3d {
                 .write()
                 .free_texture(&target.texture_id);
         }
+    }
+}
+
+/// The world axes as seen by the camera, 20 points long from `origin`: x red, y green, z blue,
+/// the farther ones drawn first.
+fn paint_axes(painter: &egui::Painter, camera: &OrbitCamera, origin: egui::Pos2) {
+    let view = camera.view();
+    let mut axes = [
+        (Vec3::X, "x", egui::Color32::from_rgb(230, 80, 70)),
+        (Vec3::Y, "y", egui::Color32::from_rgb(110, 200, 80)),
+        (Vec3::Z, "z", egui::Color32::from_rgb(80, 140, 240)),
+    ]
+    .map(|(axis, name, colour)| (view.transform_vector3(axis), name, colour));
+    // View space looks down −z: the smallest z is the farthest.
+    axes.sort_by(|a, b| a.0.z.total_cmp(&b.0.z));
+    for (v, name, colour) in axes {
+        let tip = origin + 20.0 * egui::vec2(v.x, -v.y);
+        painter.line_segment([origin, tip], egui::Stroke::new(2.0, colour));
+        painter.text(
+            origin + 27.0 * egui::vec2(v.x, -v.y),
+            egui::Align2::CENTER_CENTER,
+            name,
+            egui::FontId::proportional(11.0),
+            colour,
+        );
     }
 }
 
