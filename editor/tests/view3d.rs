@@ -427,3 +427,48 @@ fn runtime_marching_cubes_mesh_is_lit() {
         .unwrap();
     assert!(brightest > 150, "brightest {brightest}");
 }
+
+/// Bad user data is refused with a message in the viewport, never a panic: a texture whose
+/// bytes do not match its size, a mesh with an index past its vertices. A good mesh afterwards
+/// clears the error.
+#[test]
+fn broken_inputs_show_an_error_instead_of_panicking() {
+    let mut broken = sphere(6, 12);
+    broken.indices[7] = 10_000;
+    let mut harness = harness(|v| {
+        v.set_texture(Some((4, 4, vec![255; 3])));
+        v.set_mesh(Arc::new(broken));
+    });
+    let error = harness.state().view.error().map(str::to_owned);
+    assert!(
+        error.as_deref().is_some_and(|e| e.contains("10000")),
+        "{error:?}"
+    );
+    assert_eq!(harness.state().view.triangle_count(), 0);
+    harness.get_by_label("0 triangles");
+    snapshot(&mut harness, "view3d_errors");
+    let img = harness.render().unwrap();
+    assert!(is_background(pixel(
+        &img,
+        harness.state().viewport.center()
+    )));
+
+    harness
+        .state_mut()
+        .view
+        .set_texture(Some((4, 4, vec![255; 3])));
+    harness.state_mut().view.set_mesh(Arc::new(sphere(6, 12)));
+    harness.run();
+    // The mesh is fine now; the texture still is not, and the viewer shades with the plain colour.
+    let error = harness.state().view.error().map(str::to_owned);
+    assert!(
+        error.as_deref().is_some_and(|e| e.contains("RGBA8")),
+        "{error:?}"
+    );
+    assert_eq!(harness.state().view.triangle_count(), 144);
+    let img = harness.render().unwrap();
+    assert!(!is_background(pixel(
+        &img,
+        harness.state().viewport.center()
+    )));
+}

@@ -154,6 +154,18 @@ impl OrbitCamera {
         }
     }
 
+    /// Zooms by `factor` toward the point under the cursor, `(dx, dy)` points from the centre of
+    /// a viewport `height` points high: that point, taken at the target's depth, stays under the
+    /// cursor (the target moves toward it by the fraction of the distance the zoom removes).
+    pub fn zoom_at(&mut self, factor: f32, dx: f32, dy: f32, height: f32) {
+        let before = self.distance;
+        self.zoom(factor);
+        let world_per_point = 2.0 * before * (self.fov_y * 0.5).tan() / height.max(1.0);
+        let (right, up) = self.right_up();
+        let offset = (dx * right - dy * up) * world_per_point;
+        self.target += offset * (1.0 - self.distance / before);
+    }
+
     /// Aims at the centre of `bounds` from the current direction, at the distance where the
     /// box's bounding sphere fits the narrower field of view with a 10 % margin, and sets the
     /// zoom limits to 1/100 and 100 times that distance.
@@ -286,6 +298,34 @@ mod tests {
             cam.zoom(bad);
             assert_eq!(cam.distance, cam.max_distance);
         }
+    }
+
+    #[test]
+    fn zoom_at_keeps_the_point_under_the_cursor() {
+        let mut cam = OrbitCamera::default();
+        cam.frame(&unit_box(), 1.0);
+        // The point 60 points right and 30 up of the centre of a 300-point view, at the target's
+        // depth, sits at NDC (0.4, 0.2).
+        let (right, up) = cam.right_up();
+        let wpp = 2.0 * cam.distance * (cam.fov_y * 0.5).tan() / 300.0;
+        let p = cam.target + (60.0 * right + 30.0 * up) * wpp;
+        let before = ndc(&cam, 1.0, p);
+        assert!(
+            (before.x - 0.4).abs() < 1e-4 && (before.y - 0.2).abs() < 1e-4,
+            "{before}"
+        );
+        let d = cam.distance;
+        cam.zoom_at(1.5, 60.0, -30.0, 300.0);
+        assert!((cam.distance - d / 1.5).abs() < 1e-5);
+        let after = ndc(&cam, 1.0, p);
+        assert!(
+            (after.truncate() - before.truncate()).length() < 1e-4,
+            "{before} → {after}"
+        );
+        // At the centre it is a plain zoom.
+        let target = cam.target;
+        cam.zoom_at(2.0, 0.0, 0.0, 300.0);
+        assert!((cam.target - target).length() < 1e-6);
     }
 
     #[test]

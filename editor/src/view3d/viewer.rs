@@ -79,8 +79,9 @@ pub struct View3d {
     pending_texture: Option<PendingTexture>,
     material: Option<Material>,
     target: Option<Target>,
-    /// The last upload error, shown in the viewport.
-    error: Option<String>,
+    /// Why the mesh (or its wireframe) and the texture could not be shown, shown in the viewport.
+    mesh_error: Option<String>,
+    texture_error: Option<String>,
 }
 
 impl core::fmt::Debug for View3d {
@@ -90,7 +91,8 @@ impl core::fmt::Debug for View3d {
             .field("options", &self.options)
             .field("revision", &self.revision)
             .field("stats", &self.stats)
-            .field("error", &self.error)
+            .field("mesh_error", &self.mesh_error)
+            .field("texture_error", &self.texture_error)
             .finish_non_exhaustive()
     }
 }
@@ -114,7 +116,8 @@ impl View3d {
             pending_texture: Some(None),
             material: None,
             target: None,
-            error: None,
+            mesh_error: None,
+            texture_error: None,
         }
     }
 
@@ -184,13 +187,14 @@ impl View3d {
     }
 
     /// Why the last mesh or texture could not be shown, if it could not.
+    /// The mesh's error first, then the texture's.
     pub fn error(&self) -> Option<&str> {
-        self.error.as_deref()
+        self.mesh_error.as_deref().or(self.texture_error.as_deref())
     }
 
     /// The toolbar (wireframe, frame, texture scale, triangle count) above the viewport, which
     /// takes the rest of the space. Drag orbits; right/middle or shift-drag pans; scroll or
-    /// pinch zooms; double-click frames.
+    /// pinch zooms toward the cursor; double-click frames.
     pub fn ui(&mut self, ui: &mut Ui) -> egui::Response {
         self.toolbar_ui(ui);
         // In a layout without a bound (a sizing pass, a scroll area) take a default size.
@@ -238,22 +242,20 @@ impl View3d {
         let device = &self.render_state.device;
         if let Some(pending) = self.pending_texture.take() {
             let rgba = pending.as_ref().map(|(w, h, d)| (*w, *h, d.as_slice()));
-            match Material::new(device, &self.render_state.queue, &self.pipelines, rgba) {
-                Ok(m) => self.material = Some(m),
+            let queue = &self.render_state.queue;
+            self.texture_error = None;
+            self.material = match Material::new(device, queue, &self.pipelines, rgba) {
+                Ok(m) => Some(m),
                 Err(e) => {
-                    self.error = Some(e.to_string());
-                    if self.material.is_none() {
-                        // Never without a material: fall back to the plain colour.
-                        self.material =
-                            Material::new(device, &self.render_state.queue, &self.pipelines, None)
-                                .ok();
-                    }
+                    // Shade with the plain colour rather than pretend the texture applied.
+                    self.texture_error = Some(e.to_string());
+                    Material::new(device, queue, &self.pipelines, None).ok()
                 }
-            }
+            };
         }
         if self.uploaded != self.revision {
             self.uploaded = self.revision;
-            self.error = None;
+            self.mesh_error = None;
             let start = Instant::now();
             let result = match &self.mesh {
                 None => Ok(None),
@@ -279,7 +281,7 @@ impl View3d {
                 }
                 Err(e) => {
                     (self.gpu_mesh, self.bounds, self.stats.triangles) = (None, None, 0);
-                    self.error = Some(e.to_string());
+                    self.mesh_error = Some(e.to_string());
                 }
             }
         }
@@ -289,7 +291,7 @@ impl View3d {
         {
             let start = Instant::now();
             if let Err(e) = gpu.set_edges(device, &edge_indices(&mesh.indices)) {
-                self.error = Some(e.to_string());
+                self.mesh_error = Some(e.to_string());
                 self.options.wireframe = false;
             }
             self.stats.last_edges = start.elapsed();
@@ -307,10 +309,14 @@ impl View3d {
         } else if response.dragged_by(PointerButton::Primary) {
             self.camera.orbit(delta.x, delta.y);
         }
-        if response.contains_pointer() {
+        if let Some(cursor) = response.hover_pos() {
             let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta().y, i.zoom_delta()));
-            self.camera
-                .zoom(zoom * (scroll * ZOOM_PER_SCROLL_POINT).exp());
+            let factor = zoom * (scroll * ZOOM_PER_SCROLL_POINT).exp();
+            if factor != 1.0 {
+                let from_centre = cursor - rect.center();
+                self.camera
+                    .zoom_at(factor, from_centre.x, from_centre.y, rect.height());
+            }
             if scroll != 0.0 {
                 // Ours: a scroll area around the viewer must not scroll as well.
                 ui.ctx().input_mut(|i| i.smooth_scroll_delta.y = 0.0);
@@ -360,9 +366,10 @@ impl View3d {
             &self.camera,
             rect.left_bottom() + egui::vec2(28.0, -28.0),
         );
-        if let Some(error) = &self.error {
+        let errors = [&self.mesh_error, &self.texture_error];
+        for (row, error) in errors.into_iter().flatten().enumerate() {
             painter.text(
-                rect.left_top() + egui::vec2(8.0, 8.0),
+                rect.left_top() + egui::vec2(8.0, 8.0 + 16.0 * row as f32),
                 egui::Align2::LEFT_TOP,
                 error,
                 egui::FontId::proportional(13.0),
