@@ -1,6 +1,10 @@
 //! The 3D viewer in a real eframe window: a runtime terrain (a height map) or, with `--ball`, a
-//! lumpy marching-cubes ball, textured with a checkerboard. For looking at it by hand:
-//! `cargo run --example view3d [-- --ball]` (under Xvfb: see ENVIRONMENT.md).
+//! lumpy marching-cubes ball, or with `--big` a 512k-triangle sphere, textured with a
+//! checkerboard. For looking at it by hand: `cargo run --example view3d [-- --ball|--big]`
+//! (under Xvfb: see ENVIRONMENT.md). `--stats` prints the viewer's upload and frame timings
+//! after a few frames and quits.
+
+#![allow(clippy::print_stderr)] // reason: `--stats` reports timings on stderr
 
 use std::sync::Arc;
 
@@ -11,6 +15,8 @@ use grotto_runtime::{Field, Shape};
 
 struct App {
     view: View3d,
+    /// With `--stats`: frames drawn so far and when the first began.
+    stats: Option<(u32, std::time::Instant)>,
 }
 
 impl eframe::App for App {
@@ -18,7 +24,51 @@ impl eframe::App for App {
         egui::CentralPanel::default().show(ui, |ui| {
             self.view.ui(ui);
         });
+        if let Some((frames, start)) = &mut self.stats {
+            *frames += 1;
+            // Keep drawing: orbit a little each frame.
+            self.view.camera_mut().orbit(2.0, 0.0);
+            ui.ctx().request_repaint();
+            if *frames == 30 {
+                let s = self.view.stats();
+                eprintln!(
+                    "{} triangles: upload {:?}, 30 frames in {:?} ({:?} per frame)",
+                    s.triangles,
+                    s.last_upload,
+                    start.elapsed(),
+                    start.elapsed() / 30
+                );
+                ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+        }
     }
+}
+
+/// A UV sphere of `2·stacks·slices` triangles.
+fn uv_sphere(stacks: u32, slices: u32) -> grotto_runtime::field::Mesh {
+    let mut mesh = grotto_runtime::field::Mesh::default();
+    for i in 0..=stacks {
+        let theta = std::f32::consts::PI * i as f32 / stacks as f32;
+        for j in 0..=slices {
+            let phi = std::f32::consts::TAU * j as f32 / slices as f32;
+            let n = [
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            ];
+            mesh.positions.push(n.map(|c| 0.5 + 0.5 * c));
+            mesh.normals.push(n);
+        }
+    }
+    for i in 0..stacks {
+        for j in 0..slices {
+            let a = i * (slices + 1) + j;
+            let b = a + slices + 1;
+            mesh.indices
+                .extend_from_slice(&[a, a + 1, b, a + 1, b + 1, b]);
+        }
+    }
+    mesh
 }
 
 fn height_map() -> Option<Field> {
@@ -66,7 +116,8 @@ fn checkerboard() -> (u32, u32, Vec<u8>) {
 }
 
 fn main() -> eframe::Result {
-    let use_ball = std::env::args().any(|a| a == "--ball");
+    let flag = |name: &str| std::env::args().any(|a| a == name);
+    let (use_ball, use_big, print_stats) = (flag("--ball"), flag("--big"), flag("--stats"));
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
         viewport: egui::ViewportBuilder::default().with_inner_size([800.0, 600.0]),
@@ -81,7 +132,9 @@ fn main() -> eframe::Result {
                 .as_ref()
                 .ok_or("no wgpu render state")?;
             let mut view = View3d::new(render_state);
-            if use_ball {
+            if use_big {
+                view.set_mesh(Arc::new(uv_sphere(512, 500)));
+            } else if use_ball {
                 if let Some(mesh) = ball() {
                     view.set_mesh(Arc::new(mesh));
                 }
@@ -90,7 +143,8 @@ fn main() -> eframe::Result {
             }
             view.set_texture(Some(checkerboard()));
             view.options_mut().texture_scale = 4.0;
-            Ok(Box::new(App { view }))
+            let stats = print_stats.then(|| (0, std::time::Instant::now()));
+            Ok(Box::new(App { view, stats }))
         }),
     )
 }
