@@ -45,7 +45,9 @@
 //!
 //! Files: `camera.rs` (the orbit camera, pure glam), `geometry.rs` (height map → grid mesh, mesh
 //! checks, edge list: pure functions), `renderer.rs` (wgpu objects and the paint callback),
-//! `viewer.rs` (the widget), `shader.wgsl`.
+//! `viewer.rs` (the widget), `shader.wgsl`. Rendered tests with snapshots:
+//! `editor/tests/view3d.rs` (egui_kittest on wgpu; lavapipe headless). By hand:
+//! `cargo run --example view3d -- [--ball|--big] [--stats]`.
 
 mod camera;
 mod geometry;

@@ -186,8 +186,7 @@ impl View3d {
         self.stats
     }
 
-    /// Why the last mesh or texture could not be shown, if it could not.
-    /// The mesh's error first, then the texture's.
+    /// Why the mesh or the texture could not be shown, if one could not (the mesh's first).
     pub fn error(&self) -> Option<&str> {
         self.mesh_error.as_deref().or(self.texture_error.as_deref())
     }
@@ -211,7 +210,12 @@ impl View3d {
     fn toolbar_ui(&mut self, ui: &mut Ui) {
         // Wrapped, so a narrow panel grows the toolbar downward instead of widening the viewer.
         ui.horizontal_wrapped(|ui| {
-            ui.label(triangle_label(self.stats.triangles));
+            let s = &self.stats;
+            ui.label(triangle_label(s.triangles)).on_hover_text(format!(
+                "{} uploads; the last took {:.1} ms",
+                s.mesh_uploads,
+                s.last_upload.as_secs_f64() * 1e3
+            ));
             ui.checkbox(&mut self.options.wireframe, "Wireframe");
             if ui
                 .button("Frame")
