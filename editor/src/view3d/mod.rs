@@ -44,13 +44,15 @@
 //! without a texture the albedo is a plain grey. See `shader.wgsl`.
 //!
 //! Files: `camera.rs` (the orbit camera, pure glam), `geometry.rs` (height map → grid mesh, mesh
-//! checks, edge list: pure functions), `renderer.rs` (wgpu objects and the paint callback),
-//! `viewer.rs` (the widget), `shader.wgsl`. Rendered tests with snapshots:
-//! `editor/tests/view3d.rs` (egui_kittest on wgpu; lavapipe headless). By hand:
+//! checks, edge list: pure functions), `renderer.rs` (pipelines, target, mesh buffers, the paint
+//! callback), `material.rs` (texture, mip chain, uniform buffer), `viewer.rs` (the widget),
+//! `shader.wgsl`. Rendered tests with snapshots: `editor/tests/view3d.rs` (egui_kittest on wgpu,
+//! lavapipe headless). By hand:
 //! `cargo run --example view3d -- [--ball|--big] [--stats]`.
 
 mod camera;
 mod geometry;
+mod material;
 mod renderer;
 mod viewer;
 
@@ -58,5 +60,5 @@ pub use camera::{Aabb, MAX_PITCH, OrbitCamera};
 pub use geometry::{
     HEIGHT_MAP_SCALE, MeshError, PreparedMesh, Vertex, edge_indices, height_map_mesh, prepare_mesh,
 };
-pub use renderer::TextureError;
+pub use material::TextureError;
 pub use viewer::{View3d, View3dOptions, View3dStats};

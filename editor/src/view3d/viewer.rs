@@ -12,7 +12,8 @@ use grotto_runtime::field::Mesh;
 
 use super::camera::{Aabb, OrbitCamera};
 use super::geometry::{HEIGHT_MAP_SCALE, MeshError, edge_indices, height_map_mesh, prepare_mesh};
-use super::renderer::{DrawCallback, GpuMesh, Material, Pipelines, Target, Uniforms};
+use super::material::Material;
+use super::renderer::{DrawCallback, GpuMesh, Pipelines, Target, Uniforms};
 
 /// Largest side of the offscreen target, in pixels (a 4K screen's width).
 const MAX_TARGET_SIDE: u32 = 4096;
