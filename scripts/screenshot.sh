@@ -1,18 +1,19 @@
 #!/usr/bin/env bash
 # Starts the real editor under Xvfb (software Vulkan: Mesa's lavapipe) and saves a screenshot of
 # it to target/screenshot.png. Needs xvfb, imagemagick, mesa-vulkan-drivers, libvulkan1.
-# Usage: scripts/screenshot.sh [release|debug]  (default: debug)
+# Usage: scripts/screenshot.sh [release|debug|test]  (default: debug; test = the test profile, whose
+# libraries `cargo test` has already built)
 # SCREENSHOT_PROJECT=samples/cave.json opens that project instead of the embedded rock sample;
 # SCREENSHOT_WAIT=seconds (default 12) is how long the editor runs before the picture.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 profile="${1:-debug}"
-if [ "$profile" = release ]; then
-    cargo build --release --workspace --bin grotto-editor
-else
-    cargo build --workspace --bin grotto-editor
-fi
-bin="target/$profile/grotto-editor"
+case "$profile" in
+    release) cargo build --release --workspace --bin grotto-editor; dir=release ;;
+    test) cargo build --profile test --workspace --bin grotto-editor; dir=debug ;;
+    *) cargo build --workspace --bin grotto-editor; dir=debug ;;
+esac
+bin="target/$dir/grotto-editor"
 runtime_dir="$(mktemp -d)"
 chmod 700 "$runtime_dir"
 export XDG_RUNTIME_DIR="$runtime_dir"

@@ -19,7 +19,7 @@ use crate::export::{self, ExportKind};
 use crate::feedback::{BUDGET_BYTES, Feedback};
 use crate::files::{self, Autosave, PathDialog, Purpose};
 use crate::inspector;
-use crate::mesh_tab;
+use crate::mesh_tab::MeshTab;
 use crate::viewer2d::Viewer2d;
 use crate::worker::Worker;
 
@@ -27,7 +27,7 @@ use crate::worker::Worker;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ViewTab {
     TwoD,
-    /// The 3D viewer's place (see `mesh_tab.rs`).
+    /// Meshes, and 2D fields as height maps (see `mesh_tab.rs`).
     ThreeD,
 }
 
@@ -61,6 +61,7 @@ pub struct EditorApp {
     /// The node in the viewer and the inspector.
     pub viewed: Option<NodeId>,
     pub viewer2d: Viewer2d,
+    pub mesh_tab: MeshTab,
     pub tab: ViewTab,
     /// The Space/Tab add-node popup and where it opened (screen).
     pub add_popup: Option<(AddMenu, Pos2)>,
@@ -111,6 +112,7 @@ impl EditorApp {
             job: 0,
             viewed: None,
             viewer2d: Viewer2d::default(),
+            mesh_tab: MeshTab::default(),
             tab: ViewTab::TwoD,
             add_popup: None,
             gesture: 0,
@@ -659,7 +661,10 @@ impl EditorApp {
                         .and_then(|f| f.error.clone());
                     self.viewer2d.ui(ui, value.as_ref(), error.as_deref());
                 }
-                ViewTab::ThreeD => mesh_tab::ui(ui, value.as_deref()),
+                ViewTab::ThreeD => {
+                    self.mesh_tab
+                        .ui(ui, &self.doc.graph, &self.feedback, value.as_ref())
+                }
             }
         });
         ui.separator();
@@ -884,7 +889,12 @@ impl EditorApp {
 }
 
 impl eframe::App for EditorApp {
-    fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut Ui, frame: &mut eframe::Frame) {
+        if !self.mesh_tab.is_attached()
+            && let Some(render_state) = frame.wgpu_render_state()
+        {
+            self.mesh_tab.attach(render_state);
+        }
         EditorApp::ui(self, ui);
     }
 

@@ -21,6 +21,9 @@ fn main() -> eframe::Result {
                 grotto_editor::files::Autosave::default_path(),
             );
             app.load_recent(cc.storage);
+            if let Some(render_state) = &cc.wgpu_render_state {
+                app.mesh_tab.attach(render_state);
+            }
             if let Some(p) = path {
                 app.open(p);
             }

@@ -1,47 +1,171 @@
-//! The viewer panel's "3D" tab.
+//! The viewer panel's "3D" tab: the viewed node in [`crate::view3d`] — a mesh as it is, a 2D
+//! field as a height map — with any 2D texture of the graph applied triplanar (S1).
 //!
-//! THE 3D VIEWER PLUGS IN HERE. The 3D view (a wgpu paint callback with an orbit camera,
-//! triplanar textures and wireframe) is built in its own module, `editor/src/view3d/`, on another
-//! branch. When it is merged, [`ui`] hands it the mesh and the rest of the rect below the stats;
-//! until then this tab shows the selected mesh node's statistics. The app keeps eframe's wgpu
-//! renderer so the paint callback can work.
+//! The 3D view draws with eframe's wgpu device, which the app hands over once it has one
+//! ([`MeshTab::attach`]); without it (a test harness with no renderer) the tab shows the mesh's
+//! statistics only. Values are handed to the viewer only when they change (`Arc` identity), so a
+//! large mesh is uploaded once per evaluation, not per frame.
+
+use std::sync::Arc;
 
 use egui::Ui;
+use grotto_graph::{Graph, NodeId};
 use grotto_runtime::Value;
 
-/// The tab for the viewed node's value.
-pub fn ui(ui: &mut Ui, value: Option<&Value>) {
-    let Some(value) = value else {
-        ui.weak("Select a mesh node to see it in 3D.");
-        return;
-    };
-    let Some(mesh) = value.mesh() else {
-        ui.weak("The viewed node is not a mesh: select a mesh node (green output pin).");
-        return;
-    };
-    egui::Grid::new("mesh-stats").num_columns(2).show(ui, |ui| {
-        ui.label("Triangles");
-        ui.label(mesh.triangle_count().to_string());
-        ui.end_row();
-        ui.label("Vertices");
-        ui.label(mesh.vertex_count().to_string());
-        ui.end_row();
-        ui.label("Bytes");
-        ui.label(mesh.bytes().to_string());
-        ui.end_row();
-    });
-    let rect = ui.available_rect_before_wrap();
-    ui.painter().rect_stroke(
-        rect,
-        4.0,
-        ui.visuals().widgets.noninteractive.bg_stroke,
-        egui::StrokeKind::Inside,
-    );
-    ui.painter().text(
-        rect.center(),
-        egui::Align2::CENTER_CENTER,
-        "3D viewport: editor/src/view3d/ plugs in here",
-        egui::FontId::proportional(13.0),
-        ui.visuals().weak_text_color(),
-    );
+use crate::feedback::Feedback;
+use crate::view3d::View3d;
+
+/// The 3D tab's state.
+#[derive(Default)]
+pub struct MeshTab {
+    view: Option<View3d>,
+    /// The value shown, to notice a new one.
+    shown: Option<Arc<Value>>,
+    /// The node whose picture is the triplanar texture (`None` = plain colour).
+    pub texture_node: Option<NodeId>,
+    shown_texture: Option<Arc<Value>>,
+    error: Option<String>,
+}
+
+impl std::fmt::Debug for MeshTab {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MeshTab")
+            .field("attached", &self.view.is_some())
+            .field("texture_node", &self.texture_node)
+            .finish()
+    }
+}
+
+fn same(a: Option<&Arc<Value>>, b: Option<&Arc<Value>>) -> bool {
+    match (a, b) {
+        (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+        (None, None) => true,
+        _ => false,
+    }
+}
+
+/// Whether a value can be a triplanar texture: a 2D field or a 1D strip.
+fn is_picture(v: &Value) -> bool {
+    matches!(v, Value::Field(f) if f.shape().dims <= 2)
+}
+
+impl MeshTab {
+    /// Gives the tab the renderer's device; the first call creates the 3D view.
+    pub fn attach(&mut self, render_state: &egui_wgpu::RenderState) {
+        if self.view.is_none() {
+            self.view = Some(View3d::new(render_state));
+        }
+    }
+
+    pub fn is_attached(&self) -> bool {
+        self.view.is_some()
+    }
+
+    /// The 3D view, once attached (for tests and statistics).
+    pub fn view(&self) -> Option<&View3d> {
+        self.view.as_ref()
+    }
+
+    /// Hands a new value to the viewer; returns what the tab should say instead of a picture.
+    fn update(&mut self, value: Option<&Arc<Value>>) -> Option<String> {
+        if !same(value, self.shown.as_ref()) {
+            self.shown = value.cloned();
+            self.error = None;
+            if let Some(view) = &mut self.view {
+                match value.map(|v| &**v) {
+                    Some(Value::Mesh(m)) => view.set_mesh(Arc::new(m.clone())),
+                    Some(Value::Field(f)) if f.shape().dims == 2 => {
+                        if let Err(e) = view.set_height_map(f) {
+                            self.error = Some(e.to_string());
+                        }
+                    }
+                    _ => view.clear_mesh(),
+                }
+            }
+        }
+        match value.map(|v| &**v) {
+            None => Some("Select a mesh or 2D node to see it in 3D.".into()),
+            Some(Value::Mesh(_)) => None,
+            Some(Value::Field(f)) if f.shape().dims == 2 => None,
+            Some(_) => Some("Only meshes and 2D fields (as height maps) show in 3D.".into()),
+        }
+    }
+
+    fn update_texture(&mut self, feedback: &Feedback) {
+        let texture = self
+            .texture_node
+            .and_then(|n| feedback.node(n))
+            .and_then(|f| f.value.clone())
+            .filter(|v| is_picture(v));
+        if !same(texture.as_ref(), self.shown_texture.as_ref()) {
+            if let Some(view) = &mut self.view {
+                view.set_texture(
+                    texture
+                        .as_deref()
+                        .and_then(grotto_runtime::preview::to_rgba8),
+                );
+            }
+            self.shown_texture = texture;
+        }
+    }
+
+    /// The tab: a texture choice, the mesh statistics, and the 3D view below them.
+    pub fn ui(
+        &mut self,
+        ui: &mut Ui,
+        graph: &Graph,
+        feedback: &Feedback,
+        value: Option<&Arc<Value>>,
+    ) {
+        let message = self.update(value);
+        ui.horizontal(|ui| {
+            ui.label("Texture");
+            let label = |id: NodeId| {
+                graph.nodes.get(&id).map_or(format!("{id}"), |n| {
+                    format!("{id} {}", n.name.as_deref().unwrap_or(&n.op))
+                })
+            };
+            let current = self.texture_node.map_or("none".to_string(), label);
+            egui::ComboBox::from_id_salt("triplanar-texture")
+                .selected_text(current)
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut self.texture_node, None, "none");
+                    for (id, f) in &feedback.nodes {
+                        if f.value.as_deref().is_some_and(is_picture)
+                            && graph.nodes.contains_key(id)
+                        {
+                            ui.selectable_value(&mut self.texture_node, Some(*id), label(*id));
+                        }
+                    }
+                })
+                .response
+                .on_hover_text("A 2D texture of the graph, applied triplanar (S1)");
+            if let Some(Value::Mesh(m)) = value.map(|v| &**v) {
+                ui.weak(format!(
+                    "{} vertices · {} KiB",
+                    m.vertex_count(),
+                    m.bytes().div_ceil(1024)
+                ));
+            }
+        });
+        self.update_texture(feedback);
+        if let Some(message) = message {
+            ui.weak(message);
+            return;
+        }
+        if let Some(e) = &self.error {
+            ui.colored_label(egui::Color32::from_rgb(235, 110, 90), e);
+        }
+        match &mut self.view {
+            Some(view) => {
+                view.ui(ui);
+            }
+            None => {
+                if let Some(Value::Mesh(m)) = value.map(|v| &**v) {
+                    ui.label(format!("{} triangles", m.triangle_count()));
+                }
+                ui.weak("No wgpu renderer: the 3D view needs eframe's wgpu backend.");
+            }
+        }
+    }
 }

@@ -1,0 +1,137 @@
+//! The 3D tab inside the real editor: a sample's mesh output and a height map shown by the 3D
+//! view with the graph's own texture applied, rendered headless (kittest + wgpu on lavapipe).
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // reason: test code; a failure is a test failure
+
+mod common;
+
+use common::*;
+use egui_kittest::{Harness, SnapshotOptions};
+use grotto_editor::{Document, EditorApp, ViewTab};
+use grotto_graph::NodeId;
+
+/// The editor on a sample, with the 3D view attached to the harness's wgpu device.
+fn editor_on(sample: &str) -> Harness<'static, EditorApp> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../samples")
+        .join(sample);
+    let graph = grotto_graph::project::load(&path).unwrap().graph;
+    let render_state = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    let mut app = EditorApp::new(Document::new(graph), None);
+    app.mesh_tab.attach(&render_state);
+    let mut h = Harness::builder()
+        .with_size(SIZE)
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(
+            render_state,
+        ))
+        .build_ui_state(|ui, app: &mut EditorApp| app.ui(ui), app);
+    settle(&mut h);
+    h
+}
+
+fn output(h: &Harness<'_, EditorApp>, name: &str) -> NodeId {
+    h.state()
+        .doc
+        .graph
+        .outputs
+        .iter()
+        .find(|o| o.name == name)
+        .unwrap()
+        .node
+}
+
+/// Share of pixels in the right-hand viewer area that differ from the panel background.
+fn lit_share(img: &image::RgbaImage) -> f32 {
+    let (x0, x1, y0, y1) = (900, 1260, 120, 380);
+    let bg = img.get_pixel(x1 - 4, y1 - 4).0;
+    let mut lit = 0;
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let p = img.get_pixel(x, y).0;
+            if (0..3).any(|c| p[c].abs_diff(bg[c]) > 24) {
+                lit += 1;
+            }
+        }
+    }
+    lit as f32 / ((x1 - x0) * (y1 - y0)) as f32
+}
+
+#[test]
+fn a_mesh_output_shows_in_the_3d_tab_with_a_texture_of_the_graph() {
+    let mut h = editor_on("mountains_height.json");
+    let terrain = output(&h, "terrain");
+    let height = output(&h, "height");
+    h.state_mut().viewed = Some(terrain);
+    h.state_mut().tab = ViewTab::ThreeD;
+    settle(&mut h);
+    let tris = h
+        .state()
+        .feedback
+        .node(terrain)
+        .unwrap()
+        .value
+        .as_ref()
+        .unwrap()
+        .mesh()
+        .unwrap()
+        .triangle_count();
+    let view = h.state().mesh_tab.view().unwrap();
+    assert_eq!(
+        view.triangle_count(),
+        tris,
+        "the viewer shows the evaluated mesh"
+    );
+    assert!(view.error().is_none(), "{:?}", view.error());
+    let plain = h.render().unwrap();
+    let share = lit_share(&plain);
+    assert!(
+        share > 0.08,
+        "the terrain covers part of the viewport ({share})"
+    );
+
+    h.state_mut().mesh_tab.texture_node = Some(height);
+    h.step();
+    h.step();
+    let textured = h.render().unwrap();
+    let changed = plain
+        .pixels()
+        .zip(textured.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        changed > 5000,
+        "the texture changes the shading ({changed} pixels)"
+    );
+    freeze_times(h.state_mut());
+    h.step();
+    h.snapshot_options(
+        "view3d_tab_terrain",
+        &SnapshotOptions::new()
+            .threshold(1.5)
+            .max_failed_pixels(400),
+    );
+}
+
+#[test]
+fn a_2d_field_shows_as_a_height_map_and_a_volume_is_refused() {
+    let mut h = editor_on("mountains_height.json");
+    let height = output(&h, "height");
+    h.state_mut().viewed = Some(height);
+    h.state_mut().tab = ViewTab::ThreeD;
+    settle(&mut h);
+    assert!(h.state().mesh_tab.view().unwrap().triangle_count() > 1000);
+
+    let mut h = editor_on("caustics_3d.json");
+    let first = h.state().doc.graph.outputs[0].node;
+    h.state_mut().viewed = Some(first);
+    h.state_mut().tab = ViewTab::ThreeD;
+    settle(&mut h);
+    assert_eq!(h.state().mesh_tab.view().unwrap().triangle_count(), 0);
+    assert!(
+        lit_share(&h.render().unwrap()) < 0.05,
+        "nothing drawn for a 3D field"
+    );
+}
