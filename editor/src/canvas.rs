@@ -246,6 +246,7 @@ impl Canvas {
             .style(style)
             .show(&mut self.snarl, &mut viewer, ui);
         self.to_global = viewer.to_global;
+        self.follow_taken_wires(graph, &mut out);
         // Finished drags become one undo step.
         let dragging = ui.ctx().input(|i| i.pointer.any_down());
         if !dragging {
@@ -266,6 +267,43 @@ impl Canvas {
             }
         }
         out
+    }
+
+    /// Ctrl+drag from a connected input takes its wires off inside snarl, without telling the
+    /// viewer: the graph follows with a disconnect (dropped on another input, the wire then
+    /// connects there through the viewer; dropped in empty space, it stays off).
+    fn follow_taken_wires(&self, graph: &Graph, out: &mut CanvasOutput) {
+        let have: BTreeSet<(OutPinId, InPinId)> = self.snarl.wires().collect();
+        let reported = |to: NodeId, input: u8| {
+            out.edits.iter().any(
+                |e| matches!(e, Edit::Disconnect { to: t, input: i } if *t == to && *i == input),
+            )
+        };
+        let taken: Vec<Edit> = graph
+            .links
+            .iter()
+            .filter(|l| {
+                let (Some(from), Some(to)) = (self.ids.get(&l.from), self.ids.get(&l.to)) else {
+                    return false;
+                };
+                let wire = (
+                    OutPinId {
+                        node: *from,
+                        output: 0,
+                    },
+                    InPinId {
+                        node: *to,
+                        input: usize::from(l.input),
+                    },
+                );
+                !have.contains(&wire) && !reported(l.to, l.input)
+            })
+            .map(|l| Edit::Disconnect {
+                to: l.to,
+                input: l.input,
+            })
+            .collect();
+        out.edits.extend(taken);
     }
 
     /// Graph-space bounds of every node (their last drawn size, or a guess).

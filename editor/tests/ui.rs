@@ -234,3 +234,41 @@ fn export_png_and_c_header_through_the_menu() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn ctrl_dragging_a_wire_off_an_input_disconnects_it() {
+    let (mut app, a, b) = two_nodes();
+    app.doc.graph.connect(a, b, 0);
+    let mut h = harness(app);
+    settle(&mut h);
+    assert!(h.state().doc.graph.input_link(b, 0).is_some());
+    let from = h.state().canvas.pin_screen_pos(b, false, 0).unwrap();
+    let away = from + egui::vec2(-40.0, 220.0);
+    h.hover_at(from);
+    h.step();
+    h.event(egui::Event::ModifiersChanged(Modifiers::COMMAND));
+    h.drag_at(from);
+    h.step();
+    for i in 1..=8 {
+        h.hover_at(from + (away - from) * (i as f32 / 8.0));
+        h.step();
+    }
+    h.drop_at(away);
+    h.event(egui::Event::ModifiersChanged(Modifiers::NONE));
+    h.step();
+    h.key_press(Key::Escape);
+    h.step();
+    h.step();
+    assert!(
+        h.state().doc.graph.input_link(b, 0).is_none(),
+        "the taken wire is gone from the graph, not only from the canvas"
+    );
+    // One undo brings it back.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.step();
+    h.step();
+    assert_eq!(
+        h.state().doc.graph.input_link(b, 0).map(|l| l.from),
+        Some(a)
+    );
+}

@@ -109,9 +109,7 @@ fn a_mesh_output_shows_in_the_3d_tab_with_a_texture_of_the_graph() {
     h.step();
     h.snapshot_options(
         "view3d_tab_terrain",
-        &SnapshotOptions::new()
-            .threshold(1.5)
-            .max_failed_pixels(400),
+        &SnapshotOptions::new().threshold(1.5).max_failed_pixels(400),
     );
 }
 
