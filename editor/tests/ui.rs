@@ -199,13 +199,15 @@ fn main_window_snapshot() {
 }
 
 #[test]
-fn export_png_and_c_header_through_the_menu() {
+fn export_png_exr_bytecode_and_c_header_through_the_menu() {
     let dir = std::env::temp_dir().join(format!("grotto-ui-export-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut h = harness(EditorApp::starter());
     settle(&mut h);
     for (item, name) in [
         ("PNG of the selected node…", "rock.png"),
+        ("EXR of the selected node…", "rock.exr"),
+        ("Bytecode of the graph…", "rock.gbc"),
         ("C header of the graph…", "rock.h"),
     ] {
         let path = dir.join(name);
@@ -227,6 +229,12 @@ fn export_png_and_c_header_through_the_menu() {
     // The PNG is the viewed node (the albedo output) at full size, read back by the png crate.
     let png = image::open(dir.join("rock.png")).unwrap();
     assert_eq!((png.width(), png.height()), (256, 256));
+    let exr = std::fs::read(dir.join("rock.exr")).unwrap();
+    assert_eq!(&exr[..4], &[0x76, 0x2f, 0x31, 0x01], "OpenEXR magic");
+    // The bytecode is what the command line compiles: the graph's program, which runs.
+    let gbc = std::fs::read(dir.join("rock.gbc")).unwrap();
+    let compiled = grotto_graph::compile(&h.state().doc.graph).unwrap();
+    assert_eq!(gbc, compiled.bytes);
     let header = std::fs::read_to_string(dir.join("rock.h")).unwrap();
     assert!(
         header.contains("static const unsigned char rock[ROCK_SIZE]"),

@@ -133,3 +133,40 @@ fn a_2d_field_shows_as_a_height_map_and_a_volume_is_refused() {
         "nothing drawn for a 3D field"
     );
 }
+
+#[test]
+fn a_viewed_mesh_exports_as_gltf_through_the_menu() {
+    use egui::{Key, Modifiers};
+    use egui_kittest::kittest::Queryable;
+    let dir = std::env::temp_dir().join(format!("grotto-ui-gltf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut h = editor_on("mountains_height.json");
+    let terrain = output(&h, "terrain");
+    h.state_mut().viewed = Some(terrain);
+    settle(&mut h);
+    let path = dir.join("terrain.gltf");
+    h.get_by_label("Export").click();
+    h.step();
+    h.get_by_label("glTF of the selected mesh…").click();
+    h.step();
+    h.step();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.step();
+    type_text(&mut h, &path.display().to_string());
+    h.key_press(Key::Enter);
+    h.step();
+    h.state_mut().finish_export();
+    let status = h.state().status.clone().unwrap();
+    assert!(!status.error, "{status:?}");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(doc["asset"]["version"], "2.0");
+    let bin = std::fs::metadata(dir.join("terrain.bin")).unwrap().len();
+    assert_eq!(doc["buffers"][0]["byteLength"], bin);
+    // Full size, as the command line renders it: 256² samples → 2·255² triangles.
+    let indices = doc["meshes"][0]["primitives"][0]["indices"]
+        .as_u64()
+        .unwrap() as usize;
+    assert_eq!(doc["accessors"][indices]["count"], 3 * 2 * 255 * 255);
+    let _ = std::fs::remove_dir_all(&dir);
+}
