@@ -60,3 +60,20 @@ pub fn type_text(h: &mut Harness<'_, EditorApp>, text: &str) {
     h.event(egui::Event::Text(text.into()));
     h.step();
 }
+
+/// Picks `menu` → `item`, replaces the path the dialog suggests with `path`, and confirms.
+pub fn choose_path(h: &mut Harness<'_, EditorApp>, menu: &str, item: &str, path: &std::path::Path) {
+    use egui::{Key, Modifiers};
+    use egui_kittest::kittest::Queryable;
+    h.get_by_label(menu).click();
+    h.step();
+    h.get_by_label(item).click();
+    h.step();
+    h.step();
+    assert!(h.state().dialog.is_some(), "{item} opens the path dialog");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.step();
+    type_text(h, &path.display().to_string());
+    h.key_press(Key::Enter);
+    h.step();
+}

@@ -111,18 +111,7 @@ fn save_as_then_reopen_through_the_file_dialog() {
     h.step();
     assert!(h.state().doc.is_dirty());
     let edited = h.state().doc.graph.clone();
-    h.get_by_label("File").click();
-    h.step();
-    h.get_by_label("Save As…").click();
-    h.step();
-    h.step();
-    assert!(h.state().dialog.is_some());
-    // Replace the suggested path.
-    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
-    h.step();
-    type_text(&mut h, &path.display().to_string());
-    h.key_press(Key::Enter);
-    h.step();
+    choose_path(&mut h, "File", "Save As…", &path);
     assert!(
         path.is_file(),
         "{} {:?} {:?}",
@@ -137,16 +126,7 @@ fn save_as_then_reopen_through_the_file_dialog() {
     h.get_by_label("New").click();
     h.step();
     assert!(h.state().doc.graph.nodes.is_empty());
-    h.get_by_label("File").click();
-    h.step();
-    h.get_by_label("Open…").click();
-    h.step();
-    h.step();
-    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
-    h.step();
-    type_text(&mut h, &path.display().to_string());
-    h.key_press(Key::Enter);
-    h.step();
+    choose_path(&mut h, "File", "Open…", &path);
     assert_eq!(h.state().doc.graph, edited);
     assert_eq!(h.state().recent.first(), Some(&path));
     // A broken file is an error in the status bar, not a crash.
@@ -211,16 +191,7 @@ fn export_png_exr_bytecode_and_c_header_through_the_menu() {
         ("C header of the graph…", "rock.h"),
     ] {
         let path = dir.join(name);
-        h.get_by_label("Export").click();
-        h.step();
-        h.get_by_label(item).click();
-        h.step();
-        h.step();
-        h.key_press_modifiers(Modifiers::COMMAND, Key::A);
-        h.step();
-        type_text(&mut h, &path.display().to_string());
-        h.key_press(Key::Enter);
-        h.step();
+        choose_path(&mut h, "Export", item, &path);
         h.state_mut().finish_export();
         let status = h.state().status.clone().unwrap();
         assert!(!status.error, "{status:?}");

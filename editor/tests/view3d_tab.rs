@@ -105,8 +105,10 @@ fn a_mesh_output_shows_in_the_3d_tab_with_a_texture_of_the_graph() {
         changed > 5000,
         "the texture changes the shading ({changed} pixels)"
     );
+    // Times are part of the node footers, whose widths decide the framing: fix both.
     freeze_times(h.state_mut());
-    h.step();
+    h.state_mut().canvas.frame_all();
+    h.run_steps(4);
     h.snapshot_options(
         "view3d_tab_terrain",
         &SnapshotOptions::new().threshold(1.5).max_failed_pixels(400),
@@ -136,8 +138,6 @@ fn a_2d_field_shows_as_a_height_map_and_a_volume_is_refused() {
 
 #[test]
 fn a_viewed_mesh_exports_as_gltf_through_the_menu() {
-    use egui::{Key, Modifiers};
-    use egui_kittest::kittest::Queryable;
     let dir = std::env::temp_dir().join(format!("grotto-ui-gltf-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut h = editor_on("mountains_height.json");
@@ -145,16 +145,7 @@ fn a_viewed_mesh_exports_as_gltf_through_the_menu() {
     h.state_mut().viewed = Some(terrain);
     settle(&mut h);
     let path = dir.join("terrain.gltf");
-    h.get_by_label("Export").click();
-    h.step();
-    h.get_by_label("glTF of the selected mesh…").click();
-    h.step();
-    h.step();
-    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
-    h.step();
-    type_text(&mut h, &path.display().to_string());
-    h.key_press(Key::Enter);
-    h.step();
+    choose_path(&mut h, "Export", "glTF of the selected mesh…", &path);
     h.state_mut().finish_export();
     let status = h.state().status.clone().unwrap();
     assert!(!status.error, "{status:?}");
