@@ -55,6 +55,14 @@ pub fn freeze_times(app: &mut EditorApp) {
     }
 }
 
+/// Ready for a snapshot: times fixed and the canvas framed again with the nodes' final sizes
+/// (their footers show the times, so their widths and the framing depend on them).
+pub fn steady(h: &mut Harness<'_, EditorApp>) {
+    freeze_times(h.state_mut());
+    h.state_mut().canvas.frame_all();
+    h.run_steps(4);
+}
+
 /// Types text into whatever has keyboard focus.
 pub fn type_text(h: &mut Harness<'_, EditorApp>, text: &str) {
     h.event(egui::Event::Text(text.into()));

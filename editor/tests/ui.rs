@@ -167,14 +167,16 @@ fn quitting_with_unsaved_changes_asks_first() {
 fn main_window_snapshot() {
     let mut h = harness(EditorApp::starter());
     settle(&mut h);
-    freeze_times(h.state_mut());
-    h.step();
-    h.step();
+    steady(&mut h);
+    // 1500 of the 1,024,000 pixels may differ: under load the canvas sometimes draws two
+    // stacked nodes in the other order, so the upper one's shadow falls on or under the lower
+    // one's title bar (400–730 pixels in a strip 9 rows high; seen in CI and reproduced by
+    // running the test with both cores busy).
     h.snapshot_options(
         "main_window",
         &egui_kittest::SnapshotOptions::new()
             .threshold(1.5)
-            .max_failed_pixels(400),
+            .max_failed_pixels(1500),
     );
 }
 

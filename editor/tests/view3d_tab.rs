@@ -105,10 +105,7 @@ fn a_mesh_output_shows_in_the_3d_tab_with_a_texture_of_the_graph() {
         changed > 5000,
         "the texture changes the shading ({changed} pixels)"
     );
-    // Times are part of the node footers, whose widths decide the framing: fix both.
-    freeze_times(h.state_mut());
-    h.state_mut().canvas.frame_all();
-    h.run_steps(4);
+    steady(&mut h);
     h.snapshot_options(
         "view3d_tab_terrain",
         &SnapshotOptions::new().threshold(1.5).max_failed_pixels(400),
