@@ -307,21 +307,64 @@ fn param_ui(
     }
 }
 
-/// The gradient editor: a preview bar, then one row per stop (position, colour, delete) and an
-/// add button that splits the widest gap.
+/// The gradient editor: a preview bar with a handle per stop (drag a handle to move its stop,
+/// double-click the bar to add one there), then one row per stop (position, colour, delete) and
+/// an add button that splits the widest gap. Positions move in the codec's steps of 1/255.
 fn gradient_ui(ui: &mut Ui, stops: &[Stop]) -> Option<Vec<Stop>> {
     let mut s = stops.to_vec();
     let mut changed = false;
     ui.vertical(|ui| {
-        let (rect, _) = ui.allocate_exact_size(egui::vec2(180.0, 14.0), egui::Sense::hover());
+        let (rect, response) =
+            ui.allocate_exact_size(egui::vec2(180.0, 24.0), egui::Sense::click_and_drag());
+        response.widget_info(|| {
+            egui::WidgetInfo::labeled(egui::WidgetType::Other, true, "Gradient stops")
+        });
+        let bar = egui::Rect::from_min_size(rect.min, egui::vec2(rect.width(), 14.0));
+        let at_x =
+            |x: f32| (((x - bar.left()) / bar.width()).clamp(0.0, 1.0) * 255.0).round() / 255.0;
+        let drag_id = response.id.with("stop");
+        // The stop nearest to where the button went down (the drag starts a few points later).
+        if response.drag_started()
+            && let Some(p) = ui.input(|i| i.pointer.press_origin())
+        {
+            let nearest = s
+                .iter()
+                .enumerate()
+                .map(|(i, st)| (i, (bar.left() + st.at * bar.width() - p.x).abs()))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .filter(|(_, d)| *d <= 8.0)
+                .map(|(i, _)| i);
+            ui.data_mut(|d| d.insert_temp(drag_id, nearest));
+        }
+        if response.dragged()
+            && let Some(Some(i)) = ui.data(|d| d.get_temp::<Option<usize>>(drag_id))
+            && let Some(p) = response.interact_pointer_pos()
+            && let Some(stop) = s.get_mut(i)
+        {
+            let at = at_x(p.x);
+            if stop.at != at {
+                stop.at = at;
+                changed = true;
+            }
+        }
+        if response.double_clicked()
+            && let Some(p) = response.interact_pointer_pos()
+        {
+            let at = at_x(p.x);
+            s.push(Stop {
+                at,
+                color: sample_gradient(&s, at),
+            });
+            changed = true;
+        }
         let n = 48;
         for i in 0..n {
             let t0 = i as f32 / n as f32;
             let c = sample_gradient(&s, t0 + 0.5 / n as f32);
-            let x0 = rect.left() + rect.width() * t0;
-            let x1 = rect.left() + rect.width() * (i + 1) as f32 / n as f32;
+            let x0 = bar.left() + bar.width() * t0;
+            let x1 = bar.left() + bar.width() * (i + 1) as f32 / n as f32;
             ui.painter().rect_filled(
-                egui::Rect::from_x_y_ranges(x0..=x1, rect.y_range()),
+                egui::Rect::from_x_y_ranges(x0..=x1, bar.y_range()),
                 0.0,
                 Color32::from_rgba_unmultiplied(
                     (c[0] * 255.0) as u8,
@@ -331,6 +374,27 @@ fn gradient_ui(ui: &mut Ui, stops: &[Stop]) -> Option<Vec<Stop>> {
                 ),
             );
         }
+        let outline = ui.visuals().widgets.active.fg_stroke;
+        for st in &s {
+            let x = bar.left() + st.at * bar.width();
+            let top = bar.bottom();
+            let fill = Color32::from_rgba_unmultiplied(
+                (st.color[0] * 255.0) as u8,
+                (st.color[1] * 255.0) as u8,
+                (st.color[2] * 255.0) as u8,
+                255,
+            );
+            ui.painter().add(egui::Shape::convex_polygon(
+                vec![
+                    egui::pos2(x, top),
+                    egui::pos2(x + 5.0, top + 9.0),
+                    egui::pos2(x - 5.0, top + 9.0),
+                ],
+                fill,
+                outline,
+            ));
+        }
+        response.on_hover_text("Drag a handle to move its stop; double-click to add one");
         let mut remove = None;
         for (i, stop) in s.iter_mut().enumerate() {
             ui.horizontal(|ui| {

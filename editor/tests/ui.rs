@@ -253,3 +253,48 @@ fn ctrl_dragging_a_wire_off_an_input_disconnects_it() {
         Some(a)
     );
 }
+
+#[test]
+fn dragging_a_gradient_handle_moves_its_stop_in_codec_steps() {
+    let mut h = harness(EditorApp::starter());
+    settle(&mut h);
+    let id = h.state().viewed.unwrap();
+    assert_eq!(h.state().doc.graph.nodes[&id].op, "gradient");
+    let stops = |h: &egui_kittest::Harness<'_, EditorApp>| match h.state().doc.graph.nodes[&id]
+        .params
+        .get("stops")
+    {
+        Some(grotto_graph::ParamValue::Stops(s)) => s.clone(),
+        other => panic!("{other:?}"),
+    };
+    let before = stops(&h);
+    let original = h.state().doc.graph.clone();
+    let bar = h.get_by_label("Gradient stops").rect();
+    let x = |t: f32| bar.left() + t * bar.width();
+    let y = bar.top() + 18.0; // on the handles, below the 14-point bar
+    let from = egui::pos2(x(before[1].at), y);
+    let to = egui::pos2(x(0.5), y);
+    h.hover_at(from);
+    h.step();
+    h.drag_at(from);
+    h.step();
+    for i in 1..=6 {
+        h.hover_at(from + (to - from) * (i as f32 / 6.0));
+        h.step();
+    }
+    h.drop_at(to);
+    h.step();
+    let after = stops(&h);
+    assert_eq!(after.len(), before.len());
+    assert_eq!(
+        after[1].at,
+        128.0 / 255.0,
+        "snapped to the codec's 1/255 steps"
+    );
+    assert_eq!(after[0], before[0]);
+    assert_eq!(after[2], before[2]);
+    // The whole drag is one undo step.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.step();
+    assert_eq!(h.state().doc.graph, original);
+}
