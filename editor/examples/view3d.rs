@@ -8,7 +8,7 @@
 
 use std::sync::Arc;
 
-use grotto_editor::view3d::View3d;
+use grotto_editor::view3d::{View3d, uv_sphere};
 use grotto_runtime::ops::{Extract, MC, extract};
 use grotto_runtime::par::Par;
 use grotto_runtime::{Field, Shape};
@@ -42,33 +42,6 @@ impl eframe::App for App {
             }
         }
     }
-}
-
-/// A UV sphere of `2·stacks·slices` triangles.
-fn uv_sphere(stacks: u32, slices: u32) -> grotto_runtime::field::Mesh {
-    let mut mesh = grotto_runtime::field::Mesh::default();
-    for i in 0..=stacks {
-        let theta = std::f32::consts::PI * i as f32 / stacks as f32;
-        for j in 0..=slices {
-            let phi = std::f32::consts::TAU * j as f32 / slices as f32;
-            let n = [
-                theta.sin() * phi.cos(),
-                theta.cos(),
-                theta.sin() * phi.sin(),
-            ];
-            mesh.positions.push(n.map(|c| 0.5 + 0.5 * c));
-            mesh.normals.push(n);
-        }
-    }
-    for i in 0..stacks {
-        for j in 0..slices {
-            let a = i * (slices + 1) + j;
-            let b = a + slices + 1;
-            mesh.indices
-                .extend_from_slice(&[a, a + 1, b, a + 1, b + 1, b]);
-        }
-    }
-    mesh
 }
 
 fn height_map() -> Option<Field> {

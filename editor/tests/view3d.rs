@@ -11,7 +11,7 @@ use std::sync::Arc;
 use egui::{Pos2, Rect, vec2};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::{Harness, SnapshotOptions};
-use grotto_editor::view3d::View3d;
+use grotto_editor::view3d::{View3d, uv_sphere};
 use grotto_runtime::field::Mesh;
 use grotto_runtime::{Field, Shape};
 use image::RgbaImage;
@@ -46,33 +46,6 @@ fn harness(setup: impl FnOnce(&mut View3d)) -> Harness<'static, App> {
         );
     harness.run();
     harness
-}
-
-/// A UV sphere of radius 0.5 around (0.5, 0.5, 0.5), counter-clockwise seen from outside.
-fn sphere(stacks: u32, slices: u32) -> Mesh {
-    let mut mesh = Mesh::default();
-    for i in 0..=stacks {
-        let theta = PI * i as f32 / stacks as f32;
-        for j in 0..=slices {
-            let phi = 2.0 * PI * j as f32 / slices as f32;
-            let n = [
-                theta.sin() * phi.cos(),
-                theta.cos(),
-                theta.sin() * phi.sin(),
-            ];
-            mesh.positions.push(n.map(|c| 0.5 + 0.5 * c));
-            mesh.normals.push(n);
-        }
-    }
-    for i in 0..stacks {
-        for j in 0..slices {
-            let a = i * (slices + 1) + j;
-            let b = a + slices + 1;
-            mesh.indices
-                .extend_from_slice(&[a, a + 1, b, a + 1, b + 1, b]);
-        }
-    }
-    mesh
 }
 
 /// The background's sRGB bytes (renderer::BACKGROUND).
@@ -114,7 +87,7 @@ fn snapshot(harness: &mut Harness<'_, App>, name: &str) {
 
 #[test]
 fn sphere_is_lit_framed_and_counted() {
-    let mut harness = harness(|v| v.set_mesh(Arc::new(sphere(24, 48))));
+    let mut harness = harness(|v| v.set_mesh(Arc::new(uv_sphere(24, 48))));
     assert_eq!(harness.state().view.triangle_count(), 2 * 24 * 48);
     harness.get_by_label("2\u{2009}304 triangles");
     snapshot(&mut harness, "view3d_sphere");
@@ -146,7 +119,7 @@ fn sphere_is_lit_framed_and_counted() {
 
 #[test]
 fn wireframe_draws_dark_edges_over_the_surface() {
-    let mut harness = harness(|v| v.set_mesh(Arc::new(sphere(12, 24))));
+    let mut harness = harness(|v| v.set_mesh(Arc::new(uv_sphere(12, 24))));
     let plain = harness.render().unwrap();
     harness.get_by_label("Wireframe").click();
     harness.remove_cursor();
@@ -199,7 +172,7 @@ fn checkerboard() -> (u32, u32, Vec<u8>) {
 #[test]
 fn texture_is_applied_triplanar() {
     let mut harness = harness(|v| {
-        v.set_mesh(Arc::new(sphere(24, 48)));
+        v.set_mesh(Arc::new(uv_sphere(24, 48)));
         v.set_texture(Some(checkerboard()));
     });
     snapshot(&mut harness, "view3d_sphere_textured");
@@ -288,7 +261,7 @@ fn height_map_shows_as_a_relief() {
 
 #[test]
 fn drag_orbits_scroll_zooms_double_click_frames() {
-    let mut harness = harness(|v| v.set_mesh(Arc::new(sphere(12, 24))));
+    let mut harness = harness(|v| v.set_mesh(Arc::new(uv_sphere(12, 24))));
     let vp = harness.state().viewport;
     let framed = *harness.state().view.camera();
 
@@ -343,7 +316,7 @@ fn drag_orbits_scroll_zooms_double_click_frames() {
 /// and redrawing it is cheap. Prints the timings (`--nocapture`) for BENCHMARKS-style notes.
 #[test]
 fn big_mesh_uploads_once() {
-    let mesh = Arc::new(sphere(512, 500));
+    let mesh = Arc::new(uv_sphere(512, 500));
     assert_eq!(mesh.triangle_count(), 512_000);
     let mut harness = harness(|v| v.set_mesh(Arc::clone(&mesh)));
     let stats = harness.state().view.stats();
@@ -433,7 +406,7 @@ fn runtime_marching_cubes_mesh_is_lit() {
 /// clears the error.
 #[test]
 fn broken_inputs_show_an_error_instead_of_panicking() {
-    let mut broken = sphere(6, 12);
+    let mut broken = uv_sphere(6, 12);
     broken.indices[7] = 10_000;
     let mut harness = harness(|v| {
         v.set_texture(Some((4, 4, vec![255; 3])));
@@ -457,7 +430,10 @@ fn broken_inputs_show_an_error_instead_of_panicking() {
         .state_mut()
         .view
         .set_texture(Some((4, 4, vec![255; 3])));
-    harness.state_mut().view.set_mesh(Arc::new(sphere(6, 12)));
+    harness
+        .state_mut()
+        .view
+        .set_mesh(Arc::new(uv_sphere(6, 12)));
     harness.run();
     // The mesh is fine now; the texture still is not, and the viewer shades with the plain colour.
     let error = harness.state().view.error().map(str::to_owned);

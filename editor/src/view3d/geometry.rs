@@ -68,6 +68,35 @@ impl core::fmt::Display for MeshError {
 
 impl std::error::Error for MeshError {}
 
+/// A UV sphere of radius ½ around (½, ½, ½) with `2·stacks·slices` triangles, counter-clockwise
+/// seen from outside, normals pointing out: a test and demo mesh.
+pub fn uv_sphere(stacks: u32, slices: u32) -> Mesh {
+    let (stacks, slices) = (stacks.max(2), slices.max(3));
+    let mut mesh = Mesh::default();
+    for i in 0..=stacks {
+        let theta = core::f32::consts::PI * i as f32 / stacks as f32;
+        for j in 0..=slices {
+            let phi = core::f32::consts::TAU * j as f32 / slices as f32;
+            let n = [
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            ];
+            mesh.positions.push(n.map(|c| 0.5 + 0.5 * c));
+            mesh.normals.push(n);
+        }
+    }
+    for i in 0..stacks {
+        for j in 0..slices {
+            let a = i * (slices + 1) + j;
+            let b = a + slices + 1;
+            mesh.indices
+                .extend_from_slice(&[a, a + 1, b, a + 1, b + 1, b]);
+        }
+    }
+    mesh
+}
+
 /// The grid mesh of a 2D height field (read as grey, see [`Field::grey_at`]): the runtime's own
 /// terrain operator (G7), so the viewer shows what the intro will build. Sample `(i, j)` of a
 /// `w × h` map becomes `(i / n, height_scale · H(i, j), j / n)` with `n = max(w, h)`, y up; its

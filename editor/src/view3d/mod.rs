@@ -59,6 +59,7 @@ mod viewer;
 pub use camera::{Aabb, MAX_PITCH, OrbitCamera};
 pub use geometry::{
     HEIGHT_MAP_SCALE, MeshError, PreparedMesh, Vertex, edge_indices, height_map_mesh, prepare_mesh,
+    uv_sphere,
 };
 pub use material::TextureError;
 pub use viewer::{View3d, View3dOptions, View3dStats};
