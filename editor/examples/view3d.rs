@@ -8,9 +8,7 @@
 
 use std::sync::Arc;
 
-use grotto_editor::view3d::{View3d, uv_sphere};
-use grotto_runtime::ops::{Extract, MC, extract};
-use grotto_runtime::par::Par;
+use grotto_editor::view3d::{View3d, lumpy_ball, uv_sphere};
 use grotto_runtime::{Field, Shape};
 
 struct App {
@@ -54,28 +52,6 @@ fn height_map() -> Option<Field> {
     Field::from_vec(Shape::d2(w, h, 1), data.collect())
 }
 
-fn ball() -> Option<grotto_runtime::field::Mesh> {
-    let n = 96usize;
-    let density: Vec<f32> = (0..n * n * n)
-        .map(|i| {
-            let p = [i % n, (i / n) % n, i / (n * n)].map(|c| c as f32 / n as f32 - 0.5);
-            let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-            let lumps = 0.04 * (p[0] * 17.0).sin() * (p[1] * 13.0).sin() * (p[2] * 11.0).sin();
-            (0.5 - (r - 0.35 + lumps) * 8.0).clamp(0.0, 1.0)
-        })
-        .collect();
-    let job = Extract {
-        density: &density,
-        size: [n, n, n],
-        threshold: 0.5,
-        smooth: true,
-        scheme: &MC,
-        max_triangles: 1 << 22,
-        max_vertices: 1 << 22,
-    };
-    extract(&job, &Par::SERIAL).ok()
-}
-
 fn checkerboard() -> (u32, u32, Vec<u8>) {
     let px = (0..64 * 64).flat_map(|i| {
         let v = if ((i % 64) / 8 + (i / 64) / 8) % 2 == 0 {
@@ -108,7 +84,7 @@ fn main() -> eframe::Result {
             if use_big {
                 view.set_mesh(Arc::new(uv_sphere(512, 500)));
             } else if use_ball {
-                if let Some(mesh) = ball() {
+                if let Some(mesh) = lumpy_ball(96) {
                     view.set_mesh(Arc::new(mesh));
                 }
             } else if let Some(map) = height_map() {

@@ -236,7 +236,7 @@ fn evaluate_job(evaluator: &mut Evaluator, job: &Job, out: &Sender<Report>) {
     let cancelled = || job.cancel.load(Ordering::Relaxed);
     let sizes = match compile(graph) {
         Ok(c) => Ok(size_map(&c)),
-        Err(e) => Err(e.to_string()),
+        Err(e) => Err(e.describe(graph)),
     };
     let _ = out.send(Report::Sizes { revision, sizes });
     let order = job

@@ -63,6 +63,28 @@ pub fn steady(h: &mut Harness<'_, EditorApp>) {
     h.run_steps(4);
 }
 
+/// Presses the primary button at `from`, moves to `to` in eight steps and releases there, one
+/// frame per event, holding `modifiers` throughout.
+pub fn drag(
+    h: &mut Harness<'_, EditorApp>,
+    from: egui::Pos2,
+    to: egui::Pos2,
+    modifiers: egui::Modifiers,
+) {
+    h.hover_at(from);
+    h.step();
+    h.event(egui::Event::ModifiersChanged(modifiers));
+    h.drag_at(from);
+    h.step();
+    for i in 1..=8 {
+        h.hover_at(from + (to - from) * (i as f32 / 8.0));
+        h.step();
+    }
+    h.drop_at(to);
+    h.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
+    h.step();
+}
+
 /// Types text into whatever has keyboard focus.
 pub fn type_text(h: &mut Harness<'_, EditorApp>, text: &str) {
     h.event(egui::Event::Text(text.into()));

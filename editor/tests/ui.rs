@@ -47,16 +47,7 @@ fn connect_two_nodes_by_dragging_between_pins() {
     assert!(h.state().doc.graph.input_link(b, 0).is_none());
     let from = h.state().canvas.pin_screen_pos(a, true, 0).unwrap();
     let to = h.state().canvas.pin_screen_pos(b, false, 0).unwrap();
-    h.hover_at(from);
-    h.step();
-    h.drag_at(from);
-    h.step();
-    for i in 1..=8 {
-        h.hover_at(from + (to - from) * (i as f32 / 8.0));
-        h.step();
-    }
-    h.drop_at(to);
-    h.step();
+    drag(&mut h, from, to, Modifiers::NONE);
     h.step();
     let link = h.state().doc.graph.input_link(b, 0);
     assert_eq!(link.map(|l| l.from), Some(a), "the drag made a link");
@@ -225,18 +216,7 @@ fn ctrl_dragging_a_wire_off_an_input_disconnects_it() {
     assert!(h.state().doc.graph.input_link(b, 0).is_some());
     let from = h.state().canvas.pin_screen_pos(b, false, 0).unwrap();
     let away = from + egui::vec2(-40.0, 220.0);
-    h.hover_at(from);
-    h.step();
-    h.event(egui::Event::ModifiersChanged(Modifiers::COMMAND));
-    h.drag_at(from);
-    h.step();
-    for i in 1..=8 {
-        h.hover_at(from + (away - from) * (i as f32 / 8.0));
-        h.step();
-    }
-    h.drop_at(away);
-    h.event(egui::Event::ModifiersChanged(Modifiers::NONE));
-    h.step();
+    drag(&mut h, from, away, Modifiers::COMMAND);
     h.key_press(Key::Escape);
     h.step();
     h.step();
@@ -274,16 +254,7 @@ fn dragging_a_gradient_handle_moves_its_stop_in_codec_steps() {
     let y = bar.top() + 18.0; // on the handles, below the 14-point bar
     let from = egui::pos2(x(before[1].at), y);
     let to = egui::pos2(x(0.5), y);
-    h.hover_at(from);
-    h.step();
-    h.drag_at(from);
-    h.step();
-    for i in 1..=6 {
-        h.hover_at(from + (to - from) * (i as f32 / 6.0));
-        h.step();
-    }
-    h.drop_at(to);
-    h.step();
+    drag(&mut h, from, to, Modifiers::NONE);
     let after = stops(&h);
     assert_eq!(after.len(), before.len());
     assert_eq!(

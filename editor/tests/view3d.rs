@@ -11,7 +11,7 @@ use std::sync::Arc;
 use egui::{Pos2, Rect, vec2};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::{Harness, SnapshotOptions};
-use grotto_editor::view3d::{View3d, uv_sphere};
+use grotto_editor::view3d::{View3d, lumpy_ball, uv_sphere};
 use grotto_runtime::field::Mesh;
 use grotto_runtime::{Field, Shape};
 use image::RgbaImage;
@@ -357,27 +357,7 @@ fn big_mesh_uploads_once() {
 /// runtime's conventions, so a mismatch with the viewer's (a dark, inside-out surface) shows here.
 #[test]
 fn runtime_marching_cubes_mesh_is_lit() {
-    use grotto_runtime::ops::{Extract, MC, extract};
-    use grotto_runtime::par::Par;
-    let n = 48usize;
-    let density: Vec<f32> = (0..n * n * n)
-        .map(|i| {
-            let p = [i % n, (i / n) % n, i / (n * n)].map(|c| c as f32 / n as f32 - 0.5);
-            let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-            let lumps = 0.04 * (p[0] * 17.0).sin() * (p[1] * 13.0).sin() * (p[2] * 11.0).sin();
-            (0.5 - (r - 0.35 + lumps) * 8.0).clamp(0.0, 1.0)
-        })
-        .collect();
-    let job = Extract {
-        density: &density,
-        size: [n, n, n],
-        threshold: 0.5,
-        smooth: true,
-        scheme: &MC,
-        max_triangles: 1 << 20,
-        max_vertices: 1 << 20,
-    };
-    let mesh = extract(&job, &Par::SERIAL).unwrap();
+    let mesh = lumpy_ball(48).unwrap();
     assert!(mesh.triangle_count() > 5_000, "{}", mesh.triangle_count());
     let mut harness = harness(|v| {
         v.set_mesh(Arc::new(mesh));

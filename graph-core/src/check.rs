@@ -62,6 +62,23 @@ pub enum GraphError {
 }
 
 impl GraphError {
+    /// The message with the node named as people see it: `node #6 (gradient "albedo"): …`
+    /// (its operator, and its name if it has one), for the command line and the editor.
+    pub fn describe(&self, graph: &Graph) -> String {
+        let message = self.to_string();
+        let Some(id) = self.node() else {
+            return message;
+        };
+        let Some(node) = graph.nodes.get(&id) else {
+            return message;
+        };
+        let what = match &node.name {
+            Some(name) => format!("node {id} ({} \"{name}\")", node.op),
+            None => format!("node {id} ({})", node.op),
+        };
+        message.replacen(&format!("node {id}"), &what, 1)
+    }
+
     /// The node the error is about, if any.
     pub fn node(&self) -> Option<NodeId> {
         use GraphError as E;

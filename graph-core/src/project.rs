@@ -382,18 +382,24 @@ pub fn load(path: &Path) -> Result<Loaded, ProjectError> {
         path: name.clone(),
         source,
     })?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        let upto = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+    from_bytes(&bytes, &name)
+}
+
+/// Reads a project from the bytes of a file (UTF-8 JSON); `path` is only used in messages, and
+/// bytes that are not UTF-8 are reported at their line and column.
+pub fn from_bytes(bytes: &[u8], path: &str) -> Result<Loaded, ProjectError> {
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let upto = &bytes[..e.valid_up_to()];
         let line = upto.iter().filter(|b| **b == b'\n').count() + 1;
         let column = upto.iter().rev().take_while(|b| **b != b'\n').count() + 1;
         ProjectError::Syntax {
-            path: name.clone(),
+            path: path.to_string(),
             line,
             column,
             message: "not UTF-8 text".into(),
         }
     })?;
-    from_str(&text, &name)
+    from_str(text, path)
 }
 
 /// Saves atomically: the file on disk is the old project or the new one, never a mix.

@@ -425,3 +425,19 @@ mod random_graphs {
         }
     }
 }
+
+#[test]
+fn described_errors_name_the_nodes_operator_and_name() {
+    use grotto_graph::Output;
+    let mut g = Graph::new();
+    let n = g.add(Node::new("invert").named("hole"));
+    g.outputs.push(Output {
+        name: "out".into(),
+        node: n,
+    });
+    let e = compile(&g).unwrap_err();
+    assert_eq!(
+        e.describe(&g),
+        format!("node {n} (invert \"hole\"): input \"in\" is not connected")
+    );
+}

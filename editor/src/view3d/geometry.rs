@@ -68,6 +68,30 @@ impl core::fmt::Display for MeshError {
 
 impl std::error::Error for MeshError {}
 
+/// A lumpy ball extracted by the runtime's marching cubes from an `n³` density field: a test and
+/// demo mesh with the runtime's own winding and normals. `None` if extraction refuses it.
+pub fn lumpy_ball(n: usize) -> Option<Mesh> {
+    use grotto_runtime::ops::{Extract, MC, extract};
+    let density: Vec<f32> = (0..n * n * n)
+        .map(|i| {
+            let p = [i % n, (i / n) % n, i / (n * n)].map(|c| c as f32 / n as f32 - 0.5);
+            let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+            let lumps = 0.04 * (p[0] * 17.0).sin() * (p[1] * 13.0).sin() * (p[2] * 11.0).sin();
+            (0.5 - (r - 0.35 + lumps) * 8.0).clamp(0.0, 1.0)
+        })
+        .collect();
+    let job = Extract {
+        density: &density,
+        size: [n, n, n],
+        threshold: 0.5,
+        smooth: true,
+        scheme: &MC,
+        max_triangles: 1 << 22,
+        max_vertices: 1 << 22,
+    };
+    extract(&job, &grotto_runtime::par::Par::SERIAL).ok()
+}
+
 /// A UV sphere of radius ½ around (½, ½, ½) with `2·stacks·slices` triangles, counter-clockwise
 /// seen from outside, normals pointing out: a test and demo mesh.
 pub fn uv_sphere(stacks: u32, slices: u32) -> Mesh {

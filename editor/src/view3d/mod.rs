@@ -58,8 +58,8 @@ mod viewer;
 
 pub use camera::{Aabb, MAX_PITCH, OrbitCamera};
 pub use geometry::{
-    HEIGHT_MAP_SCALE, MeshError, PreparedMesh, Vertex, edge_indices, height_map_mesh, prepare_mesh,
-    uv_sphere,
+    HEIGHT_MAP_SCALE, MeshError, PreparedMesh, Vertex, edge_indices, height_map_mesh, lumpy_ball,
+    prepare_mesh, uv_sphere,
 };
 pub use material::TextureError;
 pub use viewer::{View3d, View3dOptions, View3dStats};

@@ -45,13 +45,7 @@ pub fn load_project(path: &Path) -> Result<Graph> {
         ));
     }
     let name = path.display().to_string();
-    let text = String::from_utf8(bytes).map_err(|e| {
-        let upto = &e.as_bytes()[..e.utf8_error().valid_up_to()];
-        let line = upto.iter().filter(|b| **b == b'\n').count() + 1;
-        let column = upto.iter().rev().take_while(|b| **b != b'\n').count() + 1;
-        CliError(format!("{name}:{line}:{column}: not UTF-8 text"))
-    })?;
-    let loaded = project::from_str(&text, &name).map_err(|e| CliError(e.to_string()))?;
+    let loaded = project::from_bytes(&bytes, &name).map_err(|e| CliError(e.to_string()))?;
     for w in &loaded.warnings {
         eprintln!("grotto: warning: {name}: {w}");
     }
@@ -60,19 +54,7 @@ pub fn load_project(path: &Path) -> Result<Graph> {
 
 /// Compiles a loaded project; errors name the file and the node.
 pub fn compile_graph(path: &Path, graph: &Graph) -> Result<Compiled> {
-    grotto_graph::compile(graph).map_err(|e| {
-        let mut message = e.to_string();
-        if let Some(id) = e.node()
-            && let Some(node) = graph.nodes.get(&id)
-        {
-            let what = match &node.name {
-                Some(name) => format!("node {id} ({} \"{name}\")", node.op),
-                None => format!("node {id} ({})", node.op),
-            };
-            message = message.replacen(&format!("node {id}"), &what, 1);
-        }
-        CliError::at(path, message)
-    })
+    grotto_graph::compile(graph).map_err(|e| CliError::at(path, e.describe(graph)))
 }
 
 /// Reads and validates a program; errors name the file and the byte offset.

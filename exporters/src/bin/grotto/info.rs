@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use grotto_graph::{Compiled, Graph, NodeId, Span, registry, size_map};
+use grotto_graph::{Compiled, Graph, NodeId, SizeMap, Span, registry, size_map};
 use grotto_runtime::{Instr, Kind, ValidatedProgram};
 
 use crate::commands::{compile_graph, describe, load_program, load_project};
@@ -27,16 +27,17 @@ struct Row {
 }
 
 pub fn info(path: &Path, run: bool, json: bool) -> Result<()> {
-    let (compiled, rows, names) = if is_program(path)? {
+    // The size map packs every prefix of the program: computed once, here.
+    let (compiled, map, rows, names) = if is_program(path)? {
         program_rows(path)?
     } else {
         let graph = load_project(path)?;
         let compiled = compile_graph(path, &graph)?;
-        let rows = node_rows(&graph, &compiled);
+        let map = size_map(&compiled);
+        let rows = node_rows(&graph, &map);
         let names = graph.outputs.iter().map(|o| o.name.clone()).collect();
-        (compiled, rows, names)
+        (compiled, map, rows, names)
     };
-    let map = size_map(&compiled);
     let program = &compiled.program;
     let triangles = if run && program.outputs().iter().any(|t| t.kind == Kind::Mesh) {
         let mut progress = Progress::new(json, program);
@@ -90,8 +91,7 @@ fn is_program(path: &Path) -> Result<bool> {
     Ok(head == grotto_runtime::MAGIC)
 }
 
-fn node_rows(graph: &Graph, compiled: &Compiled) -> Vec<Row> {
-    let map = size_map(compiled);
+fn node_rows(graph: &Graph, map: &SizeMap) -> Vec<Row> {
     map.nodes
         .iter()
         .map(|(id, b)| {
@@ -116,7 +116,7 @@ fn node_rows(graph: &Graph, compiled: &Compiled) -> Vec<Row> {
 }
 
 /// A program has no nodes: each instruction is a row (its index standing in for a node id).
-fn program_rows(path: &Path) -> Result<(Compiled, Vec<Row>, Vec<String>)> {
+fn program_rows(path: &Path) -> Result<(Compiled, SizeMap, Vec<Row>, Vec<String>)> {
     let (bytes, program) = load_program(path)?;
     let p = program.program();
     let header_len = p.offsets.first().copied().unwrap_or(bytes.len() as u32);
@@ -171,7 +171,7 @@ fn program_rows(path: &Path) -> Result<(Compiled, Vec<Row>, Vec<String>)> {
             }
         })
         .collect();
-    Ok((compiled, rows, names))
+    Ok((compiled, map, rows, names))
 }
 
 /// Everything `info` prints.
@@ -179,7 +179,7 @@ struct Report<'a> {
     path: &'a Path,
     rows: &'a [Row],
     classes: &'a BTreeMap<&'a str, (u32, i64, u32)>,
-    map: &'a grotto_graph::SizeMap,
+    map: &'a SizeMap,
     program: &'a ValidatedProgram,
     names: &'a [String],
     triangles: &'a [Option<(usize, usize)>],
