@@ -118,8 +118,10 @@ impl core::fmt::Display for DecodeError {
             DecodeErrorKind::BadPresence(b) => {
                 write!(f, "presence byte {b:#04x} names inputs the operator lacks")
             }
-            DecodeErrorKind::BadParam { param, error } => write!(f, "parameter {param}: {error:?}"),
-            DecodeErrorKind::BadSize(e) => write!(f, "bad size: {e:?}"),
+            DecodeErrorKind::BadParam { param, error } => {
+                write!(f, "parameter {} of the operator: {error}", param + 1)
+            }
+            DecodeErrorKind::BadSize(e) => write!(f, "bad size: {e}"),
             DecodeErrorKind::TooLong => write!(f, "program longer than 4 GiB"),
         }
     }
@@ -335,6 +337,47 @@ pub fn decode_param(
             lanes.push(f32::from(taps));
             for _ in 0..u32::from(taps).pow(u32::from(dims)) {
                 lanes.push(in_range(r.small()?)?);
+            }
+        }
+        Codec::Time => {
+            let cs = r.varint()?;
+            if cs > codec::MAX_CENTISECONDS {
+                return Err(CodecError::OutOfRange);
+            }
+            lanes.push(in_range(cs as f32 / 100.0)?);
+        }
+        Codec::Keys => {
+            // The count is checked before anything is read or pushed, so a huge count costs
+            // nothing; every key needs at least 11 bytes, so lanes stay within 11× the input.
+            let n = r.varint()?;
+            if n == 0 || n > codec::MAX_KEYS {
+                return Err(CodecError::BadLength);
+            }
+            lanes.push(n as f32);
+            let mut cs: u32 = 0;
+            for _ in 0..n {
+                cs = cs.saturating_add(r.varint()?);
+                if cs > codec::MAX_CENTISECONDS {
+                    return Err(CodecError::OutOfRange);
+                }
+                lanes.push(cs as f32 / 100.0);
+                for _ in 0..10 {
+                    lanes.push(in_range(r.small()?)?);
+                }
+            }
+        }
+        Codec::Text => {
+            let n = r.varint()?;
+            if n == 0 || n > codec::MAX_TEXT_CHARS {
+                return Err(CodecError::BadLength);
+            }
+            lanes.push(n as f32);
+            for _ in 0..n {
+                let g = r.u8()?;
+                if usize::from(g) >= crate::scene::font::COUNT {
+                    return Err(CodecError::BadGlyph);
+                }
+                lanes.push(f32::from(g));
             }
         }
     }

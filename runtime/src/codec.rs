@@ -17,6 +17,9 @@
 //! | `Rgba8`      | 4              | four lanes `b/255`                                           |
 //! | `Gradient`   | 1 + 4·n or 5·n | header `n` (1..=16) with bit 7 = opaque, then per stop position, r, g, b and — unless opaque — a (all `/255`) |
 //! | `Kernel`     | 1 + taps^dims small floats | header `dims << 4 \| taps` (taps odd, 1..=7)     |
+//! | `Time`       | 1–4 (LEB128)   | whole centiseconds, decoded as seconds, in `[min, max]`      |
+//! | `Keys`       | varint `n` + per key a time step (varint centiseconds) and 10 small floats | camera key points (1..=1024) |
+//! | `Text`       | varint `n` + `n` bytes | glyph indices of the bitmap font (1..=256 characters) |
 //!
 //! Small-float shortcuts (one byte): F8 = 0, F9 = 1, FA = −1, FB = ½, FC = −½, FD = 2, FE = ¼, FF = 4.
 //! The half-float patterns they replace (high byte F8–FF) are negative numbers below −32768, −∞ and
@@ -38,6 +41,12 @@ pub enum Codec {
     Rgba8,
     Gradient,
     Kernel,
+    /// Seconds, stored as whole centiseconds.
+    Time,
+    /// Camera key points: per key a time and ten numbers (position, view, up, field of view).
+    Keys,
+    /// A short string of the bitmap font's glyphs.
+    Text,
 }
 
 /// Bit 7 of a gradient's header: every stop is opaque and its alpha byte is left out.
@@ -47,6 +56,14 @@ pub const GRADIENT_OPAQUE: u8 = 0x80;
 pub const MAX_GRADIENT_STOPS: usize = 16;
 /// Most taps per axis of a general convolution kernel.
 pub const MAX_KERNEL_TAPS: u8 = 7;
+
+/// Most key points one `Keys` parameter may hold.
+pub const MAX_KEYS: u32 = 1024;
+/// Most characters one `Text` parameter may hold.
+pub const MAX_TEXT_CHARS: u32 = 256;
+/// Largest time a `Time` or `Keys` parameter may reach, in centiseconds (about 46 hours, where
+/// an `f32` still counts every centisecond exactly).
+pub const MAX_CENTISECONDS: u32 = 1 << 24;
 
 /// The one-byte small-float shortcuts, indexed by `byte − 0xF8`.
 pub const SMALL_SHORTCUTS: [f32; 8] = [0.0, 1.0, -1.0, 0.5, -0.5, 2.0, 0.25, 4.0];
@@ -66,6 +83,26 @@ pub enum CodecError {
     BadGradient,
     /// A kernel header with even or too many taps, or dims outside 1..=3.
     BadKernel,
+    /// A key list or text with no entries or more than its codec allows ([`MAX_KEYS`],
+    /// [`MAX_TEXT_CHARS`]).
+    BadLength,
+    /// A text byte that is no glyph of the font.
+    BadGlyph,
+}
+
+impl core::fmt::Display for CodecError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            CodecError::Truncated => "the program ends inside the value",
+            CodecError::OutOfRange => "value out of range",
+            CodecError::BadVarint => "malformed variable-length integer",
+            CodecError::NotFinite => "not a finite number",
+            CodecError::BadGradient => "malformed gradient (stop count or order)",
+            CodecError::BadKernel => "malformed kernel header",
+            CodecError::BadLength => "list or text too long or empty",
+            CodecError::BadGlyph => "character the font does not have",
+        })
+    }
 }
 
 /// A cursor over bytecode bytes that never reads past the end.

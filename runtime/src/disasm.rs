@@ -79,6 +79,39 @@ pub fn disassemble(program: &Program) -> String {
                             }
                             out.push(']');
                         }
+                        Codec::Keys => {
+                            out.push('[');
+                            for (i, k) in reader.keys().chunks_exact(11).enumerate() {
+                                let sep = if i == 0 { "" } else { " " };
+                                let _ = write!(
+                                    out,
+                                    "{sep}{}s:({},{},{})({},{},{})({},{},{}){}",
+                                    k[0],
+                                    k[1],
+                                    k[2],
+                                    k[3],
+                                    k[4],
+                                    k[5],
+                                    k[6],
+                                    k[7],
+                                    k[8],
+                                    k[9],
+                                    k[10]
+                                );
+                            }
+                            out.push(']');
+                        }
+                        Codec::Text => {
+                            out.push('"');
+                            for g in reader.text() {
+                                match crate::scene::font::char_of(*g as u8) {
+                                    Some('"') => out.push_str("\\\""),
+                                    Some(c) => out.push(c),
+                                    None => out.push('?'),
+                                }
+                            }
+                            out.push('"');
+                        }
                         Codec::Enum(_) => {
                             let i = reader.u32() as usize;
                             match p.labels.get(i) {

@@ -25,6 +25,11 @@ pub enum ParamValue<'a> {
         taps: u8,
         weights: &'a [f32],
     },
+    /// Camera key points `[time, position (3), view (3), up (3), fov]`; sorted by time when
+    /// written (keys with equal times keep their order).
+    Keys(&'a [[f32; 11]]),
+    /// A string of characters the bitmap font has (lower case is written as upper case).
+    Text(&'a str),
 }
 
 /// Why a value cannot be written.
@@ -38,6 +43,8 @@ pub enum EncodeError {
     ParamSize { param: u8 },
     /// A presence mask names inputs the operator lacks.
     Presence,
+    /// A text parameter holds a character the font does not have.
+    UnknownChar { param: u8, ch: char },
 }
 
 impl core::fmt::Display for EncodeError {
@@ -55,6 +62,10 @@ impl core::fmt::Display for EncodeError {
                 "parameter {param} has a bad number of stops or kernel taps"
             ),
             EncodeError::Presence => write!(f, "presence mask names inputs the operator lacks"),
+            EncodeError::UnknownChar { param, ch } => write!(
+                f,
+                "parameter {param}: the font has no character {ch:?} (it has A-Z, 0-9, the Czech capitals and ! ? . : \" , - ')"
+            ),
         }
     }
 }
@@ -170,6 +181,8 @@ impl Encoder {
                         weights: weights[wi - 1],
                     }
                 }
+                ParamDefault::Keys(k) => ParamValue::Keys(k),
+                ParamDefault::Text(t) => ParamValue::Text(t),
             });
         }
         self.op(def, present, &values)
@@ -253,6 +266,43 @@ pub fn write_param(
             for w in weights.iter() {
                 write_small_in_range(out, clamp(*w), def.min, def.max);
             }
+        }
+        (Codec::Time, ParamValue::Num(v)) => {
+            let cs = libm::roundf(clamp(*v) * 100.0) as u32;
+            codec::write_varint(out, cs.min(codec::MAX_CENTISECONDS))
+        }
+        (Codec::Keys, ParamValue::Keys(keys)) => {
+            if keys.is_empty() || keys.len() > codec::MAX_KEYS as usize {
+                return Err(EncodeError::ParamSize { param: index });
+            }
+            let mut order: Vec<&[f32; 11]> = keys.iter().collect();
+            order.sort_by(|a, b| a[0].total_cmp(&b[0]));
+            codec::write_varint(out, keys.len() as u32);
+            let mut previous = 0u32;
+            for k in order {
+                let t = if k[0].is_finite() { k[0].max(0.0) } else { 0.0 };
+                let cs = (libm::roundf(t * 100.0) as u32)
+                    .min(codec::MAX_CENTISECONDS)
+                    .max(previous);
+                codec::write_varint(out, cs - previous);
+                previous = cs;
+                for v in &k[1..] {
+                    write_small_in_range(out, clamp(*v), def.min, def.max);
+                }
+            }
+        }
+        (Codec::Text, ParamValue::Text(text)) => {
+            let mut glyphs = Vec::new();
+            for ch in text.chars() {
+                let g = crate::scene::font::index_of(ch)
+                    .ok_or(EncodeError::UnknownChar { param: index, ch })?;
+                glyphs.push(g);
+            }
+            if glyphs.is_empty() || glyphs.len() > codec::MAX_TEXT_CHARS as usize {
+                return Err(EncodeError::ParamSize { param: index });
+            }
+            codec::write_varint(out, glyphs.len() as u32);
+            out.extend_from_slice(&glyphs);
         }
         _ => return Err(shape),
     }

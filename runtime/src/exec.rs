@@ -142,7 +142,7 @@ impl Pool {
     pub fn recycle(&self, value: Value) {
         match value {
             Value::Field(f) | Value::Cube(f) => self.give(f.into_vec()),
-            Value::Mesh(_) => {}
+            _ => {}
         }
     }
 }
@@ -222,9 +222,11 @@ impl Executor {
                 _ => return Err(RunOpError::Inputs),
             }
         }
+        let limits = crate::validate::Limits::default();
         let ctx = ops::InferCtx {
             size,
-            max_triangles: crate::validate::Limits::default().max_triangles,
+            max_triangles: limits.max_triangles,
+            limits: &limits,
             inputs: &types[..def.inputs.len()],
             params: &lanes,
         };

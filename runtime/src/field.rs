@@ -7,6 +7,8 @@
 
 use alloc::vec::Vec;
 
+use crate::scene::{Camera, Material, Objects, Scenes, Texts, Timeline};
+
 /// Largest channel count of a field.
 pub const MAX_CHANNELS: u8 = 4;
 
@@ -104,6 +106,28 @@ pub enum Kind {
     Cube,
     /// An indexed triangle mesh.
     Mesh,
+    /// How a surface is shaded: textures, bump maps and their parameters (S1, S6, G7 colouring).
+    Material,
+    /// Things placed in the world: meshes with a material and a transform, and (later) particle
+    /// and elastic systems. One value may hold several (a group).
+    Object,
+    /// Where the camera is at each moment: a key path, an orbit or a dolly zoom (S7).
+    Camera,
+    /// Captions: strings drawn with the bitmap font over a time span (S8).
+    Text,
+    /// One or more scenes played one after another, each with its objects, sky, fog, light,
+    /// camera, duration and fades (S9).
+    Scene,
+    /// The whole show: scenes joined with fades, captions and an optional tempo (S9, S11).
+    Timeline,
+}
+
+impl Kind {
+    /// Whether this is a scene part: a small description that keeps its inputs (meshes,
+    /// textures) alive instead of consuming them.
+    pub const fn is_scene_part(self) -> bool {
+        !matches!(self, Kind::Field | Kind::Cube | Kind::Mesh)
+    }
 }
 
 /// The static type of a value: known exactly at validation time, before anything is allocated.
@@ -160,7 +184,38 @@ impl ValueType {
             Kind::Mesh => u64::from(self.max_vertices())
                 .checked_mul(Mesh::BYTES_PER_VERTEX)?
                 .checked_add(u64::from(self.max_triangles()).checked_mul(12)?),
+            Kind::Material => Some(u64::from(self.count()) * 256),
+            Kind::Object | Kind::Scene => Some((u64::from(self.count()) + 1) * 256),
+            Kind::Camera => Some((u64::from(self.count()) + 1) * 64),
+            Kind::Text => Some(u64::from(self.count()) * 4 + (u64::from(self.extra()) + 1) * 64),
+            Kind::Timeline => Some(256),
         }
+    }
+
+    /// A scene part. Its static type carries what limits bound instead of axes: `count` is a
+    /// material's size in units of 256 bytes, a group's objects, a camera path's keys, captions'
+    /// characters, a scene list's scenes; `extra` is the number of captions for text, and the
+    /// total length in centiseconds for scenes and timelines. A part's own bytes follow from
+    /// them ([`ValueType::bytes`]); what it keeps of its inputs is accounted by the validator.
+    pub const fn part(kind: Kind, count: u32, extra: u32) -> Self {
+        ValueType {
+            kind,
+            shape: Shape {
+                dims: 1,
+                size: [count, extra, 1],
+                channels: 1,
+            },
+        }
+    }
+
+    /// For scene parts: the count (see [`ValueType::part`]).
+    pub const fn count(&self) -> u32 {
+        self.shape.size[0]
+    }
+
+    /// For scene parts: the extra figure (see [`ValueType::part`]).
+    pub const fn extra(&self) -> u32 {
+        self.shape.size[1]
     }
 
     /// Whether a value of type `actual` may stand where this type was inferred: the same type,
@@ -171,6 +226,9 @@ impl ValueType {
                 actual.kind == Kind::Mesh
                     && actual.max_triangles() <= self.max_triangles()
                     && actual.max_vertices() <= self.max_vertices()
+            }
+            k if k.is_scene_part() => {
+                actual.kind == k && actual.count() <= self.count() && actual.extra() <= self.extra()
             }
             _ => self == actual,
         }
@@ -315,6 +373,12 @@ pub enum Value {
     /// Six faces `n × n`, stored as a field of shape `n × n × 6`.
     Cube(Field),
     Mesh(Mesh),
+    Material(Material),
+    Object(Objects),
+    Camera(Camera),
+    Text(Texts),
+    Scene(Scenes),
+    Timeline(Timeline),
 }
 
 impl Value {
@@ -323,6 +387,12 @@ impl Value {
             Value::Field(_) => Kind::Field,
             Value::Cube(_) => Kind::Cube,
             Value::Mesh(_) => Kind::Mesh,
+            Value::Material(_) => Kind::Material,
+            Value::Object(_) => Kind::Object,
+            Value::Camera(_) => Kind::Camera,
+            Value::Text(_) => Kind::Text,
+            Value::Scene(_) => Kind::Scene,
+            Value::Timeline(_) => Kind::Timeline,
         }
     }
 
@@ -330,7 +400,49 @@ impl Value {
     pub fn field(&self) -> Option<&Field> {
         match self {
             Value::Field(f) | Value::Cube(f) => Some(f),
-            Value::Mesh(_) => None,
+            _ => None,
+        }
+    }
+
+    pub fn material(&self) -> Option<&Material> {
+        match self {
+            Value::Material(m) => Some(m),
+            _ => None,
+        }
+    }
+
+    pub fn objects(&self) -> Option<&Objects> {
+        match self {
+            Value::Object(o) => Some(o),
+            _ => None,
+        }
+    }
+
+    pub fn camera(&self) -> Option<&Camera> {
+        match self {
+            Value::Camera(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    pub fn texts(&self) -> Option<&Texts> {
+        match self {
+            Value::Text(t) => Some(t),
+            _ => None,
+        }
+    }
+
+    pub fn scenes(&self) -> Option<&Scenes> {
+        match self {
+            Value::Scene(s) => Some(s),
+            _ => None,
+        }
+    }
+
+    pub fn timeline(&self) -> Option<&Timeline> {
+        match self {
+            Value::Timeline(t) => Some(t),
+            _ => None,
         }
     }
 
@@ -350,14 +462,30 @@ impl Value {
                 shape: f.shape(),
             },
             Value::Mesh(m) => ValueType::mesh(m.triangle_count() as u32, m.vertex_count() as u32),
+            Value::Material(m) => ValueType::part(Kind::Material, m.units(), 0),
+            Value::Object(o) => ValueType::part(Kind::Object, o.items.len() as u32, 0),
+            Value::Camera(c) => ValueType::part(Kind::Camera, c.key_count() as u32, 0),
+            Value::Text(t) => {
+                ValueType::part(Kind::Text, t.chars() as u32, t.captions.len() as u32)
+            }
+            Value::Scene(s) => {
+                ValueType::part(Kind::Scene, s.scenes.len() as u32, s.centiseconds())
+            }
+            Value::Timeline(t) => ValueType::part(
+                Kind::Timeline,
+                t.scenes.scenes.len() as u32,
+                t.scenes.centiseconds(),
+            ),
         }
     }
 
-    /// Bytes of the data this value holds.
+    /// Bytes of the data this value holds (for a scene part, its own bytes as its type counts
+    /// them, not those of the values it keeps).
     pub fn bytes(&self) -> usize {
         match self {
             Value::Field(f) | Value::Cube(f) => f.data().len() * 4,
             Value::Mesh(m) => m.bytes(),
+            _ => self.value_type().bytes().unwrap_or(0) as usize,
         }
     }
 }

@@ -36,6 +36,7 @@ macro_rules! meta {
 
 pub mod bytecode;
 pub mod codec;
+pub mod digest;
 #[cfg(feature = "meta")]
 pub mod disasm;
 pub mod encode;
@@ -46,6 +47,7 @@ pub mod par;
 pub mod preview;
 pub mod rng;
 pub mod sample;
+pub mod scene;
 pub mod validate;
 
 pub use bytecode::{DecodeError, DecodeErrorKind, Instr, MAGIC, Program, VERSION};
@@ -54,4 +56,5 @@ pub use encode::{EncodeError, Encoder, ParamValue};
 pub use exec::{ExecError, ExecErrorKind, Executor, NoObserver, Observer, RunOpError};
 pub use field::{Field, Kind, Shape, Value, ValueType};
 pub use ops::{Category, InputDef, OPS, OpDef, ParamDef};
+pub use scene::{Frame, Intro, SceneError};
 pub use validate::{Limits, ValidateError, ValidateErrorKind, ValidatedProgram};

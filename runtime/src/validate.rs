@@ -32,6 +32,14 @@ pub struct Limits {
     pub max_triangles: u32,
     /// Longest accepted bytecode.
     pub max_program_bytes: u32,
+    /// Most things one objects value (a group, a scene's world) may hold.
+    pub max_objects: u32,
+    /// Most key points one camera path may have.
+    pub max_camera_keys: u32,
+    /// Most characters all the captions joined into one text value may have.
+    pub max_text_chars: u32,
+    /// Longest a scene list or timeline may last, in seconds.
+    pub max_seconds: u32,
 }
 
 impl Default for Limits {
@@ -48,6 +56,10 @@ impl Default for Limits {
             max_outputs: 256,
             max_triangles: 1 << 24,
             max_program_bytes: 1 << 20,
+            max_objects: 4096,
+            max_camera_keys: 1024,
+            max_text_chars: 4096,
+            max_seconds: 3600,
         }
     }
 }
@@ -274,8 +286,9 @@ impl Program {
         let max_slots = limits.max_slots.min(256);
         let mut stack: Vec<Sim> = Vec::new();
         let mut slots: Vec<Option<Sim>> = vec![None; max_slots as usize];
-        // Reference counts and sizes of live values, by id.
+        // Reference counts and sizes of live values, by id, and what each value keeps alive.
         let mut refs: Vec<(u32, u64)> = Vec::new();
+        let mut holds = Holds::default();
         let mut live: u64 = 0;
         let mut peak: u64 = 0;
         let mut fuel: u64 = 0;
@@ -342,6 +355,7 @@ impl Program {
                     let ctx = InferCtx {
                         size,
                         max_triangles: limits.max_triangles,
+                        limits,
                         inputs: &inputs[..def.inputs.len()],
                         params: self.params(instr),
                     };
@@ -350,7 +364,7 @@ impl Program {
                     check_type(&ty, limits).map_err(fail)?;
                     let out_bytes = ty.bytes().ok_or(fail(K::Overflow))?;
                     // Fuel counts output samples; for a mesh, its source grid is in the work.
-                    let samples = if ty.kind == Kind::Mesh {
+                    let samples = if ty.kind == Kind::Mesh || ty.kind.is_scene_part() {
                         1
                     } else {
                         ty.shape.samples().ok_or(fail(K::Overflow))?
@@ -377,11 +391,17 @@ impl Program {
                             limit: limits.max_fuel,
                         }));
                     }
-                    for v in consumed {
-                        release(&mut refs, &mut live, v.id);
-                    }
                     refs.push((1, out_bytes));
                     live += out_bytes;
+                    if ty.kind.is_scene_part() {
+                        // A scene part keeps its inputs (meshes, textures): they stay live as
+                        // long as it does, and are released with it.
+                        holds.keep(refs.len() - 1, consumed.iter().map(|v| v.id));
+                    } else {
+                        for v in consumed {
+                            release(&mut refs, &mut holds, &mut live, v.id);
+                        }
+                    }
                     push(
                         &mut stack,
                         Sim {
@@ -401,7 +421,7 @@ impl Program {
                         }));
                     }
                     outputs.push(v.ty);
-                    release(&mut refs, &mut live, v.id);
+                    release(&mut refs, &mut holds, &mut live, v.id);
                 }
                 Instr::Store(s) => {
                     let slot = slots
@@ -481,17 +501,49 @@ fn push(stack: &mut Vec<Sim>, v: Sim, limits: &Limits) -> Result<(), ValidateErr
     Ok(())
 }
 
-fn release(refs: &mut [(u32, u64)], live: &mut u64, id: usize) {
-    let r = &mut refs[id];
-    r.0 -= 1;
-    if r.0 == 0 {
-        *live -= r.1;
+/// Which values each scene part keeps alive, by id.
+#[derive(Default)]
+struct Holds {
+    /// `(holder, held)` pairs, sorted by holder because holders are created in id order.
+    pairs: Vec<(usize, usize)>,
+}
+
+impl Holds {
+    fn keep(&mut self, holder: usize, held: impl Iterator<Item = usize>) {
+        self.pairs.extend(held.map(|h| (holder, h)));
+    }
+
+    fn held_by(&self, holder: usize) -> impl Iterator<Item = usize> + '_ {
+        let start = self.pairs.partition_point(|(h, _)| *h < holder);
+        self.pairs[start..]
+            .iter()
+            .take_while(move |(h, _)| *h == holder)
+            .map(|(_, held)| *held)
+    }
+}
+
+/// Drops one reference to value `id`; a value with none left is no longer live, and neither is
+/// what it kept (iteratively, so deep nesting cannot overflow the stack).
+fn release(refs: &mut [(u32, u64)], holds: &mut Holds, live: &mut u64, id: usize) {
+    let mut pending = vec![id];
+    while let Some(id) = pending.pop() {
+        let r = &mut refs[id];
+        r.0 -= 1;
+        if r.0 == 0 {
+            *live -= r.1;
+            pending.extend(holds.held_by(id));
+        }
     }
 }
 
 /// Every axis within its limit (a mesh within its triangle bound) and the byte count
 /// representable on this machine.
 fn check_type(ty: &ValueType, limits: &Limits) -> Result<(), ValidateErrorKind> {
+    if ty.kind.is_scene_part() {
+        // Operators bound their parts' counts against the limits in `infer`.
+        ty.bytes().ok_or(ValidateErrorKind::Overflow)?;
+        return Ok(());
+    }
     if ty.kind == Kind::Mesh {
         if ty.max_triangles() > limits.max_triangles {
             return Err(ValidateErrorKind::TooManyTriangles {

@@ -10,7 +10,7 @@ mod common;
 use std::collections::BTreeSet;
 
 use grotto_runtime::codec::Codec;
-use grotto_runtime::ops::{self, FIRST_OPCODE, ParamDefault};
+use grotto_runtime::ops::{self, Category, FIRST_OPCODE, ParamDefault};
 use grotto_runtime::{Kind, OPS};
 
 #[test]
@@ -78,8 +78,14 @@ fn declarations_are_consistent() {
         assert!(op.inputs.len() <= 8, "{}: at most 8 inputs", op.name);
         assert_eq!(
             op.sized,
-            op.inputs.is_empty(),
-            "{}: generators (no inputs) read the size register, others do not",
+            op.inputs.is_empty() && !op.output.is_scene_part(),
+            "{}: generators (no inputs, making content) read the size register, others do not",
+            op.name
+        );
+        assert_eq!(
+            op.output.is_scene_part(),
+            matches!(op.category, Category::Material | Category::Scene),
+            "{}: scene parts and only they sit in the Material and Scene categories",
             op.name
         );
         let mut params = BTreeSet::new();
@@ -138,6 +144,28 @@ fn declarations_are_consistent() {
                             p.name
                         );
                     }
+                }
+                (Codec::Time, ParamDefault::Num(d)) => {
+                    assert!(
+                        p.min == 0.0 && (p.min..=p.max).contains(&d),
+                        "{}.{}: times start at 0 and hold their default",
+                        op.name,
+                        p.name
+                    );
+                }
+                (Codec::Keys, ParamDefault::Keys(keys)) => {
+                    assert!(!keys.is_empty() && keys.windows(2).all(|w| w[0][0] <= w[1][0]));
+                    assert!(keys.iter().flatten().all(|v| (p.min..=p.max).contains(v)));
+                }
+                (Codec::Text, ParamDefault::Text(t)) => {
+                    assert!(
+                        !t.is_empty()
+                            && t.chars()
+                                .all(|c| grotto_runtime::scene::font::index_of(c).is_some()),
+                        "{}.{}: default text in the font",
+                        op.name,
+                        p.name
+                    );
                 }
                 (c, d) => panic!("{}.{}: codec {c:?} with default {d:?}", op.name, p.name),
             }

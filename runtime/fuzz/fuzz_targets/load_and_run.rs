@@ -1,5 +1,5 @@
 //! Any bytes: decode, validate, disassemble, and (under small limits, so each input stays quick)
-//! run what validates. Nothing may panic; every error must point inside the input.
+//! run what validates, and play its scenes. Nothing may panic; every error must point inside the input.
 #![no_main]
 
 use grotto_runtime::{Executor, Limits, Program};
@@ -16,6 +16,15 @@ fuzz_target!(|data: &[u8]| {
             assert_eq!(out.len(), p.outputs().len());
             for (v, t) in out.iter().zip(p.outputs()) {
                 assert!(t.admits(&v.value_type()));
+            }
+            // Scene outputs play: frames at a few times, forwards and backwards, must agree.
+            if let Ok(mut intro) = grotto_runtime::Intro::new(&out) {
+                let times = [0.0, 0.5, 3.0, 1e9, -1.0, f32::NAN, 0.5];
+                let digests: Vec<u64> = times
+                    .iter()
+                    .map(|t| grotto_runtime::digest::frame(&intro.frame(*t)))
+                    .collect();
+                assert_eq!(digests[1], digests[6], "the frame at t depends on t alone");
             }
         }
         Err(e) => assert!(e.offset as usize <= data.len()),

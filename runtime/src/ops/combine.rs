@@ -487,7 +487,7 @@ pub fn run_gradient(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
 }
 
 /// The gradient's colour at the table nodes `j / 1020`.
-fn gradient_lut(stops: &[f32], smooth: bool) -> alloc::vec::Vec<[f32; 4]> {
+pub(crate) fn gradient_lut(stops: &[f32], smooth: bool) -> alloc::vec::Vec<[f32; 4]> {
     let stop = |k: usize| -> (f32, [f32; 4]) {
         let s = &stops[k * 5..k * 5 + 5];
         (s[0], [s[1], s[2], s[3], s[4]])

@@ -24,6 +24,10 @@ pub enum Category {
     Sky,
     /// Volumes and the operators that make meshes of them and of height maps (G1–G8).
     Geometry,
+    /// How surfaces are shaded: triplanar textures, the cave, terrain colouring, water (S1, S6).
+    Material,
+    /// Objects, cameras, captions, scenes and the timeline (S7–S9).
+    Scene,
 }
 
 /// One input pin.
@@ -50,6 +54,10 @@ pub enum ParamDefault {
         taps: u8,
         weights: &'static [f32],
     },
+    /// Camera key points `[time, position (3), view (3), up (3), fov]`.
+    Keys(&'static [[f32; 11]]),
+    /// A string of the font's characters.
+    Text(&'static str),
 }
 
 /// One parameter: how it is stored, its range and default, and the text the editor shows.
@@ -130,6 +138,8 @@ pub struct InferCtx<'a> {
     /// The most triangles a mesh may have ([`crate::Limits::max_triangles`]); mesh operators
     /// bound their output type by it.
     pub max_triangles: u32,
+    /// Every limit the program is validated against (scene operators bound their counts by it).
+    pub limits: &'a crate::validate::Limits,
     pub inputs: &'a [Option<ValueType>],
     pub params: &'a [f32],
 }
@@ -190,6 +200,23 @@ pub enum TypeError {
     KernelDims { kernel: u8, input: u8 },
     /// A size computation overflowed.
     Overflow,
+    /// A scene part would hold more than a limit allows ([`crate::Limits`]'s `max_objects`,
+    /// `max_camera_keys`, `max_text_chars`, `max_seconds`).
+    TooMany {
+        what: Counted,
+        found: u64,
+        limit: u64,
+    },
+}
+
+/// What a [`TypeError::TooMany`] counted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Counted {
+    Objects,
+    CameraKeys,
+    TextChars,
+    /// Seconds of a scene list or timeline.
+    Seconds,
 }
 
 /// What an operator's `run` receives.
@@ -245,7 +272,7 @@ impl OpCtx<'_> {
         };
         match Arc::try_unwrap(arc) {
             Ok(Value::Field(f) | Value::Cube(f)) => Ok(f),
-            Ok(Value::Mesh(_)) => unreachable!("validation guarantees input {i} is a field"),
+            Ok(_) => unreachable!("validation guarantees input {i} is a field"),
             Err(shared) => {
                 let Some(src) = shared.field() else {
                     unreachable!("validation guarantees input {i} is a field")
@@ -279,7 +306,7 @@ impl OpCtx<'_> {
     pub fn wrap(&self, field: Field) -> Value {
         match self.out.kind {
             Kind::Cube => Value::Cube(field),
-            Kind::Field | Kind::Mesh => Value::Field(field),
+            _ => Value::Field(field),
         }
     }
 }
@@ -327,6 +354,31 @@ impl<'a> Params<'a> {
         let (stops, rest) = self.lanes.split_at((n * 5).min(self.lanes.len()));
         self.lanes = rest;
         stops
+    }
+
+    /// Seconds (a `Time` parameter).
+    pub fn seconds(&mut self) -> f32 {
+        self.next()
+    }
+
+    /// Camera key points, [`crate::scene::Key::LANES`] lanes each.
+    pub fn keys(&mut self) -> &'a [f32] {
+        self.list(crate::scene::Key::LANES)
+    }
+
+    /// Glyph indices of a `Text` parameter, one lane each.
+    pub fn text(&mut self) -> &'a [f32] {
+        self.list(1)
+    }
+
+    /// A count lane followed by that many entries of `width` lanes.
+    fn list(&mut self, width: usize) -> &'a [f32] {
+        let n = self.next() as usize;
+        let (items, rest) = self
+            .lanes
+            .split_at(n.saturating_mul(width).min(self.lanes.len()));
+        self.lanes = rest;
+        items
     }
 
     /// A kernel: `(dims, taps, weights)`.

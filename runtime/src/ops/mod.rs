@@ -19,18 +19,21 @@ mod midpoint;
 mod noise;
 mod perlin;
 mod perlin_rows;
+mod scene;
 mod sky;
 mod voronoi;
 mod warp;
 
 pub use def::{
-    Category, InferCtx, Inferred, InputDef, OpCtx, OpDef, ParamDef, ParamDefault, Params, TypeError,
+    Category, Counted, InferCtx, Inferred, InputDef, OpCtx, OpDef, ParamDef, ParamDefault, Params,
+    TypeError,
 };
 pub use filter::{SLOPE_UNIT, blur_radii, box_blur, box_blur_axis, box_blur_reference, run_length};
 pub use geometry::{Extract, MC, MT, NormalMode, Scheme, extract, noise_1d, terrain, tunnel_curve};
 pub use midpoint::{midpoint_field, midpoint_raw};
 pub use perlin::{PerlinParams, perlin_point, perlin_reference};
 pub use perlin_rows::perlin_field;
+pub use scene::srgb_to_linear;
 pub use sky::{
     CLOUD_PERIOD, CloudLayer, GLOW_PEAK, GROUND_NADIR, SkyElement, SkyGradient, Sun, angle_between,
     blend, cube, paint, pow01,
@@ -77,6 +80,129 @@ const fn cube_input(name: &'static str) -> InputDef {
         optional: false,
     }
 }
+
+/// A required input of `kind`.
+const fn pin(name: &'static str, kind: Kind) -> InputDef {
+    InputDef {
+        name,
+        kind,
+        optional: false,
+    }
+}
+
+/// An optional input of `kind`.
+const fn optional_pin(name: &'static str, kind: Kind) -> InputDef {
+    InputDef {
+        name,
+        kind,
+        optional: true,
+    }
+}
+
+/// Seconds, as whole centiseconds.
+const fn time(name: &'static str, label: &'static str, max: f32, default: f32) -> ParamDef {
+    ParamDef {
+        name,
+        label,
+        codec: Codec::Time,
+        min: 0.0,
+        max,
+        default: ParamDefault::Num(default),
+        labels: &[],
+    }
+}
+
+/// A small float in `[min, max]`.
+const fn small(
+    name: &'static str,
+    label: &'static str,
+    min: f32,
+    max: f32,
+    default: f32,
+) -> ParamDef {
+    num(name, label, Codec::Small, min, max, default)
+}
+
+/// How far a scene may reach from its origin, in world units.
+const WORLD: f32 = 4096.0;
+
+/// Position, rotation and scale of objects and transforms.
+const PLACEMENT: [ParamDef; 7] = [
+    small(meta!("x"), meta!("Position x"), -WORLD, WORLD, 0.0),
+    small(meta!("y"), meta!("Position y"), -WORLD, WORLD, 0.0),
+    small(meta!("z"), meta!("Position z"), -WORLD, WORLD, 0.0),
+    small(meta!("yaw"), meta!("Yaw (degrees)"), -360.0, 360.0, 0.0),
+    small(meta!("pitch"), meta!("Pitch (degrees)"), -360.0, 360.0, 0.0),
+    small(meta!("roll"), meta!("Roll (degrees)"), -360.0, 360.0, 0.0),
+    small(meta!("scale"), meta!("Scale"), 0.0, WORLD, 1.0),
+];
+
+/// The parameters of an object: its placement and a spin.
+const OBJECT_PARAMS: [ParamDef; 8] = [
+    PLACEMENT[0],
+    PLACEMENT[1],
+    PLACEMENT[2],
+    PLACEMENT[3],
+    PLACEMENT[4],
+    PLACEMENT[5],
+    PLACEMENT[6],
+    small(
+        meta!("spin"),
+        meta!("Spin (turns per second)"),
+        -16.0,
+        16.0,
+        0.0,
+    ),
+];
+
+/// The parameters of a surface (also the first of nothing else: one list, one order).
+const SURFACE: [ParamDef; 5] = [
+    colour(
+        meta!("colour"),
+        meta!("Colour (tint)"),
+        [255, 255, 255, 255],
+    ),
+    small(
+        meta!("scale"),
+        meta!("Texture repeats per unit"),
+        0.0,
+        1024.0,
+        4.0,
+    ),
+    small(meta!("bump"), meta!("Bump strength"), 0.0, 16.0, 1.0),
+    num(
+        meta!("specular"),
+        meta!("Specular"),
+        Codec::Q8,
+        0.0,
+        1.0,
+        51.0 / 255.0,
+    ),
+    small(meta!("sharpness"), meta!("Blend sharpness"), 1.0, 64.0, 4.0),
+];
+
+const OBJECTS: Kind = Kind::Object;
+const SCENES: Kind = Kind::Scene;
+
+/// Eight optional inputs of one kind, for operators that join lists.
+const fn eight(kind: Kind) -> [InputDef; 8] {
+    [
+        optional_pin(meta!("1"), kind),
+        optional_pin(meta!("2"), kind),
+        optional_pin(meta!("3"), kind),
+        optional_pin(meta!("4"), kind),
+        optional_pin(meta!("5"), kind),
+        optional_pin(meta!("6"), kind),
+        optional_pin(meta!("7"), kind),
+        optional_pin(meta!("8"), kind),
+    ]
+}
+
+/// The default camera path: a slow push-in over ten seconds.
+const DEFAULT_KEYS: &[[f32; 11]] = &[
+    [0.0, 0.0, 0.5, 2.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0, 60.0],
+    [10.0, 0.0, 0.5, 1.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0, 60.0],
+];
 
 const fn num(
     name: &'static str,
@@ -191,7 +317,7 @@ const SURFACE_PARAMS: &[ParamDef] = &[
 ];
 
 /// Every operator, in opcode order. Append only: an opcode is never renumbered or reused.
-pub static OPS: [OpDef; 33] = [
+pub static OPS: [OpDef; 47] = [
     // --- Generators (R1–R3, V1–V3, T4) ---------------------------------------------------------
     OpDef {
         opcode: 0x10,
@@ -1033,5 +1159,538 @@ pub static OPS: [OpDef; 33] = [
         sized: false,
         infer: geometry::infer_terrain,
         run: geometry::run_terrain,
+    },
+    // --- Materials (S1, S6, G7 colouring) --------------------------------------------------------
+    OpDef {
+        opcode: 0x31,
+        name: meta!("surface"),
+        label: meta!("Surface"),
+        category: Category::Material,
+        doc: meta!(
+            "A texture and its normal map applied triplanar: C = Σ|n_i|^k·T_i / Σ|n_i|^k (S1, eq. 3.7)"
+        ),
+        inputs: &[optional(meta!("albedo")), optional(meta!("normal"))],
+        output: Kind::Material,
+        params: &SURFACE,
+        sized: false,
+        infer: scene::infer_surface,
+        run: scene::run_surface,
+    },
+    OpDef {
+        opcode: 0x32,
+        name: meta!("cave_material"),
+        label: meta!("Cave material"),
+        category: Category::Material,
+        doc: meta!(
+            "Ceiling, floor and wall surfaces by the normal, 1D layers along y, animated 3D caustics and moisture (S1, §4.2.3)"
+        ),
+        inputs: &[
+            pin(meta!("ceiling"), Kind::Material),
+            pin(meta!("floor"), Kind::Material),
+            pin(meta!("wall"), Kind::Material),
+            optional(meta!("layers")),
+            optional(meta!("caustics")),
+            optional(meta!("moisture")),
+        ],
+        output: Kind::Material,
+        params: &[
+            num(
+                meta!("layers_strength"),
+                meta!("Layers strength"),
+                Codec::Q8,
+                0.0,
+                1.0,
+                128.0 / 255.0,
+            ),
+            small(
+                meta!("layers_scale"),
+                meta!("Layers per unit"),
+                0.0,
+                256.0,
+                2.0,
+            ),
+            num(
+                meta!("caustics_strength"),
+                meta!("Caustics strength"),
+                Codec::Q8,
+                0.0,
+                1.0,
+                128.0 / 255.0,
+            ),
+            small(
+                meta!("caustics_scale"),
+                meta!("Caustics per unit"),
+                0.0,
+                256.0,
+                4.0,
+            ),
+            small(
+                meta!("caustics_speed"),
+                meta!("Caustics cycles per second"),
+                0.0,
+                16.0,
+                0.25,
+            ),
+            num(
+                meta!("moisture_strength"),
+                meta!("Moisture strength"),
+                Codec::Q8,
+                0.0,
+                1.0,
+                128.0 / 255.0,
+            ),
+            num(
+                meta!("flat"),
+                meta!("Floor/ceiling from normal y"),
+                Codec::Q8,
+                0.0,
+                1.0,
+                153.0 / 255.0,
+            ),
+        ],
+        sized: false,
+        infer: scene::infer_cave,
+        run: scene::run_cave,
+    },
+    OpDef {
+        opcode: 0x33,
+        name: meta!("terrain_material"),
+        label: meta!("Terrain material"),
+        category: Category::Material,
+        doc: meta!(
+            "Colour by altitude from one gradient, blended with a second by the steepness 1 - |n_y| (G7, §4.2.1)"
+        ),
+        inputs: &[optional_pin(meta!("detail"), Kind::Material)],
+        output: Kind::Material,
+        params: &[
+            ParamDef {
+                name: meta!("altitude"),
+                label: meta!("Colour by altitude"),
+                codec: Codec::Gradient,
+                min: 0.0,
+                max: 1.0,
+                default: ParamDefault::Stops(&[
+                    [0, 70, 90, 50, 255],
+                    [110, 110, 100, 70, 255],
+                    [190, 140, 135, 125, 255],
+                    [220, 245, 245, 250, 255],
+                ]),
+                labels: &[],
+            },
+            ParamDef {
+                name: meta!("steep"),
+                label: meta!("Colour of slopes"),
+                codec: Codec::Gradient,
+                min: 0.0,
+                max: 1.0,
+                default: ParamDefault::Stops(&[[0, 85, 75, 60, 255], [255, 120, 115, 110, 255]]),
+                labels: &[],
+            },
+            small(
+                meta!("low"),
+                meta!("Altitude of the gradient's start"),
+                -WORLD,
+                WORLD,
+                0.0,
+            ),
+            small(
+                meta!("high"),
+                meta!("Altitude of the gradient's end"),
+                -WORLD,
+                WORLD,
+                0.25,
+            ),
+            num(
+                meta!("steep_from"),
+                meta!("Slope where rock starts"),
+                Codec::Q8,
+                0.0,
+                1.0,
+                38.0 / 255.0,
+            ),
+            num(
+                meta!("steep_to"),
+                meta!("Slope where rock is full"),
+                Codec::Q8,
+                0.0,
+                1.0,
+                115.0 / 255.0,
+            ),
+        ],
+        sized: false,
+        infer: scene::infer_terrain_material,
+        run: scene::run_terrain_material,
+    },
+    OpDef {
+        opcode: 0x34,
+        name: meta!("water_material"),
+        label: meta!("Water"),
+        category: Category::Material,
+        doc: meta!(
+            "Reflects a cube map (or the scene captured around it, S2 method 1), rippled by a 3D normal-map sequence animated through z (S6)"
+        ),
+        inputs: &[
+            optional(meta!("ripples")),
+            optional_pin(meta!("reflection"), Kind::Cube),
+        ],
+        output: Kind::Material,
+        params: &[
+            colour(meta!("colour"), meta!("Colour"), [20, 60, 75, 255]),
+            num(
+                meta!("reflectivity"),
+                meta!("Reflectivity"),
+                Codec::Q8,
+                0.0,
+                1.0,
+                77.0 / 255.0,
+            ),
+            small(
+                meta!("ripple_scale"),
+                meta!("Ripples per unit"),
+                0.0,
+                1024.0,
+                8.0,
+            ),
+            small(
+                meta!("ripple_speed"),
+                meta!("Ripple cycles per second"),
+                0.0,
+                16.0,
+                0.25,
+            ),
+            small(
+                meta!("ripple_strength"),
+                meta!("Ripple strength"),
+                0.0,
+                16.0,
+                0.5,
+            ),
+            small(
+                meta!("capture_height"),
+                meta!("Capture height above the water"),
+                0.0,
+                WORLD,
+                0.5,
+            ),
+        ],
+        sized: false,
+        infer: scene::infer_water,
+        run: scene::run_water,
+    },
+    // --- Objects ----------------------------------------------------------------------------
+    OpDef {
+        opcode: 0x35,
+        name: meta!("object"),
+        label: meta!("Object"),
+        category: Category::Scene,
+        doc: meta!("A mesh drawn with a material, placed, scaled and optionally spinning"),
+        inputs: &[
+            pin(meta!("mesh"), Kind::Mesh),
+            pin(meta!("material"), Kind::Material),
+        ],
+        output: OBJECTS,
+        params: &OBJECT_PARAMS,
+        sized: false,
+        infer: scene::infer_object,
+        run: scene::run_object,
+    },
+    OpDef {
+        opcode: 0x36,
+        name: meta!("group"),
+        label: meta!("Group"),
+        category: Category::Scene,
+        doc: meta!("Joins up to eight objects or groups into one (nest groups for more)"),
+        inputs: &eight(OBJECTS),
+        output: OBJECTS,
+        params: &[],
+        sized: false,
+        infer: scene::infer_group,
+        run: scene::run_group,
+    },
+    OpDef {
+        opcode: 0x37,
+        name: meta!("transform"),
+        label: meta!("Transform"),
+        category: Category::Scene,
+        doc: meta!("Moves, turns and scales objects or a group as one"),
+        inputs: &[pin(meta!("objects"), OBJECTS)],
+        output: OBJECTS,
+        params: &PLACEMENT,
+        sized: false,
+        infer: scene::infer_transform,
+        run: scene::run_transform,
+    },
+    // --- Cameras (S7) -----------------------------------------------------------------------
+    OpDef {
+        opcode: 0x38,
+        name: meta!("camera_path"),
+        label: meta!("Camera path"),
+        category: Category::Scene,
+        doc: meta!(
+            "Key points (position, view, up, field of view) at times, interpolated by Catmull-Rom (S7, eqs. 3.17-3.19)"
+        ),
+        inputs: &[],
+        output: Kind::Camera,
+        params: &[ParamDef {
+            name: meta!("keys"),
+            label: meta!("Keys"),
+            codec: Codec::Keys,
+            min: -WORLD,
+            max: WORLD,
+            default: ParamDefault::Keys(DEFAULT_KEYS),
+            labels: &[],
+        }],
+        sized: false,
+        infer: scene::infer_camera_path,
+        run: scene::run_camera_path,
+    },
+    OpDef {
+        opcode: 0x39,
+        name: meta!("orbit"),
+        label: meta!("Orbit camera"),
+        category: Category::Scene,
+        doc: meta!("Circles a point with a narrow field of view, looking at it (S7, fig. 3.30)"),
+        inputs: &[],
+        output: Kind::Camera,
+        params: &[
+            small(meta!("x"), meta!("Centre x"), -WORLD, WORLD, 0.0),
+            small(meta!("y"), meta!("Centre y"), -WORLD, WORLD, 0.0),
+            small(meta!("z"), meta!("Centre z"), -WORLD, WORLD, 0.0),
+            small(meta!("radius"), meta!("Radius"), 0.0, WORLD, 4.0),
+            small(
+                meta!("height"),
+                meta!("Height above the centre"),
+                -WORLD,
+                WORLD,
+                1.0,
+            ),
+            small(
+                meta!("speed"),
+                meta!("Turns per second"),
+                -16.0,
+                16.0,
+                0.0625,
+            ),
+            num(
+                meta!("phase"),
+                meta!("Start angle (turns)"),
+                Codec::Q8,
+                0.0,
+                1.0,
+                0.0,
+            ),
+            small(
+                meta!("fov"),
+                meta!("Field of view (degrees)"),
+                1.0,
+                170.0,
+                20.0,
+            ),
+        ],
+        sized: false,
+        infer: scene::infer_single_camera,
+        run: scene::run_orbit,
+    },
+    OpDef {
+        opcode: 0x3A,
+        name: meta!("dolly_zoom"),
+        label: meta!("Dolly zoom"),
+        category: Category::Scene,
+        doc: meta!(
+            "Moves toward a subject while widening the field of view so it keeps its size on screen (S7, fig. 3.29)"
+        ),
+        inputs: &[],
+        output: Kind::Camera,
+        params: &[
+            small(meta!("x"), meta!("Subject x"), -WORLD, WORLD, 0.0),
+            small(meta!("y"), meta!("Subject y"), -WORLD, WORLD, 0.0),
+            small(meta!("z"), meta!("Subject z"), -WORLD, WORLD, 0.0),
+            small(meta!("yaw"), meta!("Yaw (degrees)"), -360.0, 360.0, 0.0),
+            small(meta!("pitch"), meta!("Pitch (degrees)"), -90.0, 90.0, 0.0),
+            small(
+                meta!("from"),
+                meta!("Distance at the start"),
+                0.0,
+                WORLD,
+                4.0,
+            ),
+            small(meta!("to"), meta!("Distance at the end"), 0.0, WORLD, 1.0),
+            time(meta!("duration"), meta!("Duration (s)"), 3600.0, 5.0),
+            small(
+                meta!("width"),
+                meta!("Width framed at the subject"),
+                0.0,
+                WORLD,
+                1.0,
+            ),
+            choice(
+                meta!("ease"),
+                meta!("Ease"),
+                labels!["Linear", "Smooth"],
+                2,
+                1,
+            ),
+        ],
+        sized: false,
+        infer: scene::infer_single_camera,
+        run: scene::run_dolly,
+    },
+    // --- Captions (S8) ----------------------------------------------------------------------
+    OpDef {
+        opcode: 0x3B,
+        name: meta!("text"),
+        label: meta!("Caption"),
+        category: Category::Scene,
+        doc: meta!(
+            "A line of the bitmap font on screen over a time span, fading in and out; chain captions through the input (S8)"
+        ),
+        inputs: &[optional_pin(meta!("before"), Kind::Text)],
+        output: Kind::Text,
+        params: &[
+            ParamDef {
+                name: meta!("text"),
+                label: meta!("Text"),
+                codec: Codec::Text,
+                min: 0.0,
+                max: 0.0,
+                default: ParamDefault::Text("GROTTO"),
+                labels: &[],
+            },
+            small(
+                meta!("x"),
+                meta!("Position x (fraction of width)"),
+                0.0,
+                1.0,
+                0.5,
+            ),
+            small(
+                meta!("y"),
+                meta!("Position y (fraction of height)"),
+                0.0,
+                1.0,
+                0.5,
+            ),
+            small(
+                meta!("size"),
+                meta!("Letter height (fraction of height)"),
+                0.0,
+                0.5,
+                0.0625,
+            ),
+            choice(
+                meta!("align"),
+                meta!("Align"),
+                labels!["Left", "Centre", "Right"],
+                3,
+                1,
+            ),
+            time(meta!("start"), meta!("Start (s)"), 3600.0, 0.0),
+            time(meta!("duration"), meta!("Duration (s)"), 3600.0, 4.0),
+            time(meta!("fade"), meta!("Fade (s)"), 60.0, 0.5),
+            colour(meta!("colour"), meta!("Colour"), [255, 255, 255, 255]),
+        ],
+        sized: false,
+        infer: scene::infer_text,
+        run: scene::run_text,
+    },
+    // --- Scenes and the timeline (S9, S11) --------------------------------------------------
+    OpDef {
+        opcode: 0x3C,
+        name: meta!("scene"),
+        label: meta!("Scene"),
+        category: Category::Scene,
+        doc: meta!(
+            "Objects, sky, sun, fog denser at low altitude and a camera for a duration, fading in and out (S9)"
+        ),
+        inputs: &[
+            optional_pin(meta!("objects"), OBJECTS),
+            pin(meta!("camera"), Kind::Camera),
+            optional_pin(meta!("sky"), Kind::Cube),
+        ],
+        output: SCENES,
+        params: &[
+            time(meta!("duration"), meta!("Duration (s)"), 3600.0, 10.0),
+            time(meta!("fade_in"), meta!("Fade in (s)"), 60.0, 1.0),
+            time(meta!("fade_out"), meta!("Fade out (s)"), 60.0, 1.0),
+            AZIMUTH,
+            ELEVATION,
+            colour(meta!("sun"), meta!("Sun colour"), [255, 245, 230, 255]),
+            colour(
+                meta!("ambient"),
+                meta!("Ambient colour"),
+                [70, 80, 100, 255],
+            ),
+            colour(meta!("fog"), meta!("Fog colour"), [170, 190, 210, 255]),
+            small(
+                meta!("fog_density"),
+                meta!("Fog density (per unit)"),
+                0.0,
+                64.0,
+                0.0,
+            ),
+            small(
+                meta!("fog_falloff"),
+                meta!("Fog falloff with height (per unit)"),
+                0.0,
+                256.0,
+                0.0,
+            ),
+            small(
+                meta!("fog_base"),
+                meta!("Fog base altitude"),
+                -WORLD,
+                WORLD,
+                0.0,
+            ),
+            small(meta!("far"), meta!("View distance"), 0.0625, 65504.0, 64.0),
+        ],
+        sized: false,
+        infer: scene::infer_scene,
+        run: scene::run_scene,
+    },
+    OpDef {
+        opcode: 0x3D,
+        name: meta!("sequence"),
+        label: meta!("Sequence"),
+        category: Category::Scene,
+        doc: meta!("Plays up to eight scenes (or sequences) one after another"),
+        inputs: &eight(SCENES),
+        output: SCENES,
+        params: &[],
+        sized: false,
+        infer: scene::infer_sequence,
+        run: scene::run_sequence,
+    },
+    OpDef {
+        opcode: 0x3E,
+        name: meta!("timeline"),
+        label: meta!("Timeline"),
+        category: Category::Scene,
+        doc: meta!(
+            "The whole intro: its scenes in order, captions over them, and a tempo music could follow (S9, S11)"
+        ),
+        inputs: &[
+            pin(meta!("scenes"), SCENES),
+            optional_pin(meta!("captions"), Kind::Text),
+        ],
+        output: Kind::Timeline,
+        params: &[
+            small(
+                meta!("bpm"),
+                meta!("Tempo (beats per minute, 0 = none)"),
+                0.0,
+                960.0,
+                0.0,
+            ),
+            time(
+                meta!("music_start"),
+                meta!("Music starts at (s)"),
+                3600.0,
+                0.0,
+            ),
+        ],
+        sized: false,
+        infer: scene::infer_timeline,
+        run: scene::run_timeline,
     },
 ];

@@ -29,6 +29,17 @@ pub fn op(name: &str) -> &'static OpDef {
 pub fn goldens() -> Vec<Golden> {
     let mut out = Vec::new();
     for def in &OPS {
+        if def.inputs.is_empty() && !def.sized {
+            // Scene parts of no inputs (cameras, captions) read no size.
+            let mut e = Encoder::new();
+            e.op_defaults(def, 0).unwrap();
+            e.output();
+            out.push(Golden {
+                name: def.name.to_string(),
+                bytes: e.finish(),
+            });
+            continue;
+        }
         if def.inputs.is_empty() {
             let sizes: &[(&str, u8, [u32; 3])] = if def.output == Kind::Cube {
                 &[("", 2, [64, 64, 1])]
@@ -53,21 +64,38 @@ pub fn goldens() -> Vec<Golden> {
         }
         // Inputs come from fixture generators; an operator that refuses 2D inputs (volumes) gets
         // 3D ones, and the first size it accepts is its golden.
-        let cube = def.inputs.iter().any(|i| i.kind == Kind::Cube);
+        // A cube map needs a square 2D size register, so only operators of cube maps alone are
+        // held to 2D (the water material takes a cube map *and* a 3D field, and gets the 3D
+        // field because its optional cube input is left out).
+        let cube = def
+            .inputs
+            .iter()
+            .any(|i| i.kind == Kind::Cube && !i.optional);
         let sizes: &[(u8, [u32; 3])] = if cube {
             &[(2, [64, 64, 1])]
         } else {
             &[(2, [128, 128, 1]), (3, [32, 32, 32])]
         };
         let mut accepted = None;
-        for (dims, size) in sizes {
+        let mut errors = Vec::new();
+        // Scene parts whose fixtures read no size go without one (`dims` 0).
+        for (dims, size) in sizes.iter().chain(&[(0, [1, 1, 1])]) {
             let bytes = with_fixtures(def, *dims, *size);
-            if Program::load(&bytes, &Limits::default()).is_ok() {
-                accepted = Some(bytes);
-                break;
+            match Program::load(&bytes, &Limits::default()) {
+                Ok(_) => {
+                    accepted = Some(bytes);
+                    break;
+                }
+                Err(e) => errors.push(format!("{dims}D: {e}")),
             }
         }
-        let bytes = accepted.unwrap_or_else(|| panic!("{}: no fixture size validates", def.name));
+        let bytes = accepted.unwrap_or_else(|| {
+            panic!(
+                "{}: no fixture size validates ({})",
+                def.name,
+                errors.join("; ")
+            )
+        });
         out.push(Golden {
             name: def.name.to_string(),
             bytes,
@@ -79,7 +107,9 @@ pub fn goldens() -> Vec<Golden> {
 /// `def` at its defaults, its inputs fed by fixtures at the given size.
 fn with_fixtures(def: &OpDef, dims: u8, size: [u32; 3]) -> Vec<u8> {
     let mut e = Encoder::new();
-    e.size(dims, size);
+    if dims > 0 {
+        e.size(dims, size);
+    }
     let mut present = 0u8;
     let mut optional = 0;
     for (k, input) in def.inputs.iter().enumerate() {
@@ -91,20 +121,56 @@ fn with_fixtures(def: &OpDef, dims: u8, size: [u32; 3]) -> Vec<u8> {
             }
             present |= 1 << (optional - 1);
         }
-        let fixture = match input.kind {
-            Kind::Cube => "sky",
-            Kind::Field => FIXTURES[k % FIXTURES.len()],
-            Kind::Mesh => MESH_FIXTURE,
-        };
-        e.op_defaults(op(fixture), 0).unwrap();
+        fixture(&mut e, input.kind, k, dims);
     }
     e.op_defaults(def, present).unwrap();
     e.output();
     e.finish()
 }
 
-/// The generator that feeds mesh inputs (none of the operators takes a mesh yet).
-pub const MESH_FIXTURE: &str = "white_noise";
+/// Emits a value of `kind` for input `k` of a golden: a fixture generator for fields, the sky
+/// for cube maps, a terrain (2D) or marching-cubes mesh (3D) of a fixture for meshes, and for scene
+/// parts the first operator of the list that makes that kind, its required inputs fed the same
+/// way (so a new scene operator gets fixtures for free).
+pub fn fixture(e: &mut Encoder, kind: Kind, k: usize, dims: u8) {
+    match kind {
+        Kind::Field => e.op_defaults(op(FIXTURES[k % FIXTURES.len()]), 0).unwrap(),
+        Kind::Cube => e.op_defaults(op("sky"), 0).unwrap(),
+        Kind::Mesh => {
+            e.op_defaults(op(FIXTURES[k % FIXTURES.len()]), 0).unwrap();
+            let mesher = if dims == 3 {
+                "marching_cubes"
+            } else {
+                "terrain"
+            };
+            e.op_defaults(op(mesher), 0).unwrap();
+        }
+        _ => {
+            let maker = OPS
+                .iter()
+                .find(|o| o.output == kind)
+                .unwrap_or_else(|| panic!("no operator makes {kind:?}"));
+            let mut present = 0u8;
+            let mut optional = 0;
+            for (i, input) in maker.inputs.iter().enumerate() {
+                if input.optional {
+                    optional += 1;
+                    // Joining operators (every input optional and of the output's kind) get
+                    // their first input.
+                    let joins = maker.inputs.len() > 1
+                        && maker.inputs.iter().all(|x| x.optional && x.kind == kind);
+                    if joins && optional == 1 {
+                        present |= 1;
+                    } else {
+                        continue;
+                    }
+                }
+                fixture(e, input.kind, i, dims);
+            }
+            e.op_defaults(maker, present).unwrap();
+        }
+    }
+}
 
 pub fn load(bytes: &[u8]) -> ValidatedProgram {
     Program::load(bytes, &Limits::default()).unwrap_or_else(|e| panic!("{e}"))
@@ -124,6 +190,16 @@ pub fn hash_values(values: &[Value]) -> String {
         }
     };
     for v in values {
+        if v.kind().is_scene_part() {
+            // Scene parts: their digest, and for what plays, the frames at a few times.
+            eat(&grotto_runtime::digest::value(v).to_le_bytes());
+            if let Ok(mut intro) = grotto_runtime::Intro::new(std::slice::from_ref(v)) {
+                for t in [0.0, 0.4, 2.5, 7.25, 1e9] {
+                    eat(&grotto_runtime::digest::frame(&intro.frame(t)).to_le_bytes());
+                }
+            }
+            continue;
+        }
         eat(&[v.kind() as u8]);
         if let Some(f) = v.field() {
             let s = f.shape();

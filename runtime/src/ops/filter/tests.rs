@@ -26,6 +26,7 @@ pub(crate) fn apply(opcode: u8, lanes: &[f32], inputs: &[&Field], threads: usize
     let ictx = InferCtx {
         size: None,
         max_triangles: u32::MAX,
+        limits: &Limits::default(),
         inputs: &types,
         params: lanes,
     };
@@ -48,7 +49,7 @@ pub(crate) fn apply(opcode: u8, lanes: &[f32], inputs: &[&Field], threads: usize
     assert_eq!(value.value_type(), inferred.ty);
     match value {
         Value::Field(f) | Value::Cube(f) => f,
-        Value::Mesh(_) => panic!("a filter made a mesh"),
+        _ => panic!("a filter made something other than a field"),
     }
 }
 

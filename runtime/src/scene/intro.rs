@@ -1,0 +1,440 @@
+//! [`Intro`]: a program's scene half, ready to play — the resource and material tables a renderer
+//! uploads once, and [`Intro::frame_into`], which says what is on screen at any time.
+
+use alloc::collections::BTreeMap;
+use alloc::sync::Arc;
+use alloc::vec::Vec;
+
+use super::camera::Camera;
+use super::font;
+use super::frame::{
+    CameraDesc, Capture, CaveDesc, DrawObject, Frame, MaterialDesc, MaterialId, Reflection,
+    ResourceId, SurfaceDesc, TerrainDesc, WaterDesc,
+};
+use super::math::{self, Mat4};
+use super::parts::{
+    Caption, Fog, Item, Light, Material, Placement, SceneDef, Shared, Surface, Timeline,
+};
+use crate::field::{Kind, Value};
+
+/// Why a program's outputs cannot be played.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SceneError {
+    /// No output is a timeline or a scene.
+    NoTimeline,
+    /// The font atlas could not be allocated.
+    OutOfMemory,
+}
+
+impl core::fmt::Display for SceneError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            SceneError::NoTimeline => write!(f, "the program has no timeline or scene output"),
+            SceneError::OutOfMemory => write!(f, "out of memory building the font"),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for SceneError {}
+
+#[derive(Clone, Debug)]
+struct ObjectRt {
+    mesh: ResourceId,
+    material: MaterialId,
+    placement: Placement,
+    parent: Mat4,
+    /// Cycles per second through the material's caustics and ripples.
+    speed: [f32; 2],
+}
+
+#[derive(Clone, Debug)]
+struct SceneRt {
+    start: f32,
+    duration: f32,
+    fade_in: f32,
+    fade_out: f32,
+    camera: Camera,
+    sky: Option<ResourceId>,
+    light: Light,
+    fog: Fog,
+    far: f32,
+    objects: Vec<ObjectRt>,
+    capture: Option<Capture>,
+}
+
+/// A program's scene half, ready to play.
+#[derive(Clone, Debug)]
+pub struct Intro {
+    resources: Vec<Shared>,
+    materials: Vec<MaterialDesc>,
+    scenes: Vec<SceneRt>,
+    captions: Vec<Caption>,
+    bpm: f32,
+    music_start: f32,
+    duration: f32,
+    font: Option<ResourceId>,
+}
+
+/// Tables under construction: resources and materials deduplicated by identity.
+#[derive(Default)]
+struct Tables {
+    resources: Vec<Shared>,
+    by_pointer: BTreeMap<usize, ResourceId>,
+    materials: Vec<MaterialDesc>,
+    material_by_pointer: BTreeMap<usize, MaterialId>,
+}
+
+impl Tables {
+    fn resource(&mut self, value: &Shared) -> ResourceId {
+        let key = Arc::as_ptr(value) as usize;
+        if let Some(id) = self.by_pointer.get(&key) {
+            return *id;
+        }
+        let id = ResourceId(self.resources.len() as u32);
+        self.resources.push(Arc::clone(value));
+        self.by_pointer.insert(key, id);
+        id
+    }
+
+    fn surface(&mut self, s: &Surface) -> SurfaceDesc {
+        SurfaceDesc {
+            albedo: s.albedo.as_ref().map(|v| self.resource(v)),
+            normal: s.normal.as_ref().map(|v| self.resource(v)),
+            colour: s.colour,
+            scale: s.scale,
+            bump: s.bump,
+            specular: s.specular,
+            sharpness: s.sharpness,
+        }
+    }
+
+    fn material(&mut self, value: &Shared) -> Option<(MaterialId, [f32; 2], Option<f32>)> {
+        let m = value.material()?;
+        let speed = match m {
+            Material::Cave(c) => [c.caustics_speed, 0.0],
+            Material::Water(w) => [0.0, w.ripple_speed],
+            _ => [0.0; 2],
+        };
+        let captures = match m {
+            Material::Water(w) if w.reflection.is_none() => Some(w.capture_height),
+            _ => None,
+        };
+        let key = Arc::as_ptr(value) as usize;
+        if let Some(id) = self.material_by_pointer.get(&key) {
+            return Some((*id, speed, captures));
+        }
+        let desc = match m {
+            Material::Triplanar(s) => MaterialDesc::Triplanar(self.surface(s)),
+            Material::Cave(c) => MaterialDesc::Cave(CaveDesc {
+                ceiling: self.surface(&c.ceiling),
+                floor: self.surface(&c.floor),
+                wall: self.surface(&c.wall),
+                layers: c.layers.as_ref().map(|v| self.resource(v)),
+                layers_strength: c.layers_strength,
+                layers_scale: c.layers_scale,
+                caustics: c.caustics.as_ref().map(|v| self.resource(v)),
+                caustics_strength: c.caustics_strength,
+                caustics_scale: c.caustics_scale,
+                moisture: c.moisture.as_ref().map(|v| self.resource(v)),
+                moisture_strength: c.moisture_strength,
+                flat: c.flat,
+            }),
+            Material::Terrain(t) => MaterialDesc::Terrain(TerrainDesc {
+                altitude: self.resource(&t.altitude),
+                steep: self.resource(&t.steep),
+                low: t.low,
+                high: t.high,
+                steep_from: t.steep_from,
+                steep_to: t.steep_to,
+                detail: t.detail.as_ref().map(|s| self.surface(s)),
+            }),
+            Material::Water(w) => MaterialDesc::Water(WaterDesc {
+                ripples: w.ripples.as_ref().map(|v| self.resource(v)),
+                reflection: match &w.reflection {
+                    Some(cube) => Reflection::Cube(self.resource(cube)),
+                    None => Reflection::Capture,
+                },
+                colour: w.colour,
+                reflectivity: w.reflectivity,
+                ripple_scale: w.ripple_scale,
+                ripple_strength: w.ripple_strength,
+            }),
+        };
+        let id = MaterialId(self.materials.len() as u32);
+        self.materials.push(desc);
+        self.material_by_pointer.insert(key, id);
+        Some((id, speed, captures))
+    }
+}
+
+impl Intro {
+    /// The scene half of a program's outputs: the first timeline, or else the first scene list
+    /// played on its own (how the editor previews a scene node).
+    pub fn new(outputs: &[Value]) -> Result<Intro, SceneError> {
+        let owned;
+        let timeline = match outputs.iter().find_map(Value::timeline) {
+            Some(t) => t,
+            None => {
+                let scenes = outputs
+                    .iter()
+                    .find_map(Value::scenes)
+                    .ok_or(SceneError::NoTimeline)?;
+                owned = Timeline {
+                    scenes: scenes.clone(),
+                    texts: Default::default(),
+                    bpm: 0.0,
+                    music_start: 0.0,
+                };
+                &owned
+            }
+        };
+        Self::from_timeline(timeline)
+    }
+
+    /// The intro of one timeline.
+    pub fn from_timeline(timeline: &Timeline) -> Result<Intro, SceneError> {
+        let mut tables = Tables::default();
+        let mut scenes = Vec::with_capacity(timeline.scenes.scenes.len());
+        let mut start = 0.0f32;
+        for (index, def) in timeline.scenes.scenes.iter().enumerate() {
+            scenes.push(scene_rt(&mut tables, def, index as u32, start));
+            start += def.duration;
+        }
+        let font = if timeline.texts.captions.is_empty() {
+            None
+        } else {
+            let atlas = font::atlas().ok_or(SceneError::OutOfMemory)?;
+            Some(tables.resource(&Arc::new(Value::Field(atlas))))
+        };
+        Ok(Intro {
+            resources: tables.resources,
+            materials: tables.materials,
+            scenes,
+            captions: timeline.texts.captions.clone(),
+            bpm: timeline.bpm,
+            music_start: timeline.music_start,
+            duration: start,
+            font,
+        })
+    }
+
+    /// Every mesh, texture and cube map a frame may name, by [`ResourceId`].
+    pub fn resources(&self) -> &[Shared] {
+        &self.resources
+    }
+
+    pub fn resource(&self, id: ResourceId) -> Option<&Value> {
+        self.resources.get(id.0 as usize).map(|v| &**v)
+    }
+
+    /// Every material a frame may name, by [`MaterialId`].
+    pub fn materials(&self) -> &[MaterialDesc] {
+        &self.materials
+    }
+
+    /// The font atlas (a grey 2D field, [`font::atlas`]), if the program has captions.
+    pub fn font(&self) -> Option<ResourceId> {
+        self.font
+    }
+
+    /// Total length in seconds.
+    pub fn duration(&self) -> f32 {
+        self.duration
+    }
+
+    /// Beats per minute, or 0.
+    pub fn bpm(&self) -> f32 {
+        self.bpm
+    }
+
+    /// Where music would start, seconds.
+    pub fn music_start(&self) -> f32 {
+        self.music_start
+    }
+
+    /// `(start, duration)` of each scene, in seconds from the start.
+    pub fn scene_spans(&self) -> impl Iterator<Item = (f32, f32)> + '_ {
+        self.scenes.iter().map(|s| (s.start, s.duration))
+    }
+
+    /// The number of scenes.
+    pub fn scene_count(&self) -> usize {
+        self.scenes.len()
+    }
+
+    /// The camera of scene `index`.
+    pub fn camera(&self, index: usize) -> Option<&Camera> {
+        self.scenes.get(index).map(|s| &s.camera)
+    }
+
+    /// What is on screen `t` seconds from the start.
+    pub fn frame(&mut self, t: f32) -> Frame {
+        let mut frame = Frame::default();
+        self.frame_into(t, &mut frame);
+        frame
+    }
+
+    /// What is on screen `t` seconds from the start, written into `frame` (its lists are cleared
+    /// and refilled, so their memory is reused). The answer depends on `t` alone: never on which
+    /// frames were asked for before.
+    pub fn frame_into(&mut self, t: f32, frame: &mut Frame) {
+        let t = if t > 0.0 { t } else { 0.0 };
+        let (t, ended) = if t >= self.duration {
+            (self.duration, true)
+        } else {
+            (t, false)
+        };
+        frame.time = t;
+        frame.ended = ended;
+        frame.beat = if self.bpm > 0.0 {
+            (t - self.music_start).max(0.0) * self.bpm / 60.0
+        } else {
+            0.0
+        };
+        frame.objects.clear();
+        frame.glyphs.clear();
+        frame.capture = None;
+        // The last scene with a length that has started (at the very end: the last one).
+        let index = self
+            .scenes
+            .iter()
+            .rposition(|s| s.duration > 0.0 && s.start <= t)
+            .or(if self.scenes.is_empty() {
+                None
+            } else {
+                Some(0)
+            });
+        let Some(index) = index else {
+            frame.scene = None;
+            frame.scene_time = 0.0;
+            frame.fade = 1.0;
+            self.captions_into(t, frame);
+            return;
+        };
+        let s = &self.scenes[index];
+        let local = (t - s.start).clamp(0.0, s.duration);
+        frame.scene = Some(index as u32);
+        frame.scene_time = local;
+        let view = s.camera.at(local);
+        let near = s.far / 4096.0;
+        frame.camera = CameraDesc {
+            view,
+            view_matrix: view.view_matrix(),
+            near,
+            far: s.far,
+        };
+        frame.sky = s.sky;
+        frame.background = s.fog.colour;
+        frame.light = s.light;
+        frame.fog = s.fog;
+        frame.capture = s.capture;
+        for o in &s.objects {
+            frame.objects.push(DrawObject {
+                mesh: o.mesh,
+                material: o.material,
+                model: math::mul(&o.parent, &o.placement.matrix(local)),
+                phase: [
+                    math::fract(o.speed[0] * local),
+                    math::fract(o.speed[1] * local),
+                ],
+            });
+        }
+        frame.fade = fade(local, s.duration, s.fade_in, s.fade_out);
+        self.captions_into(t, frame);
+    }
+
+    fn captions_into(&self, t: f32, frame: &mut Frame) {
+        for c in &self.captions {
+            if t < c.start || t >= c.start + c.duration {
+                continue;
+            }
+            let alpha = 1.0 - fade(t - c.start, c.duration, c.fade, c.fade);
+            let colour = [c.colour[0], c.colour[1], c.colour[2], c.colour[3] * alpha];
+            font::layout(
+                &c.glyphs,
+                c.anchor,
+                c.size,
+                c.align,
+                colour,
+                &mut frame.glyphs,
+            );
+        }
+    }
+}
+
+/// The opacity of a fade to black at `local` seconds into a span of `duration`: 1 at the start of
+/// a fade-in and at the end of a fade-out, 0 between them.
+fn fade(local: f32, duration: f32, fade_in: f32, fade_out: f32) -> f32 {
+    let mut a = 0.0f32;
+    if fade_in > 0.0 && local < fade_in {
+        a = a.max(1.0 - local / fade_in);
+    }
+    if fade_out > 0.0 && local > duration - fade_out {
+        a = a.max((local - (duration - fade_out)) / fade_out);
+    }
+    a.clamp(0.0, 1.0)
+}
+
+fn scene_rt(tables: &mut Tables, def: &SceneDef, index: u32, start: f32) -> SceneRt {
+    let mut objects = Vec::new();
+    let mut capture = None;
+    if let Some(items) = def.objects.as_deref().and_then(Value::objects) {
+        for item in &items.items {
+            let Item::Placed(p) = item;
+            if p.mesh.kind() != Kind::Mesh {
+                continue;
+            }
+            let mesh = tables.resource(&p.mesh);
+            let Some((material, speed, captures)) = tables.material(&p.material) else {
+                continue;
+            };
+            if let (Some(height), None) = (captures, capture) {
+                let model = math::mul(&p.parent, &p.placement.matrix(0.0));
+                capture = Some(Capture {
+                    key: index,
+                    centre: capture_centre(p.mesh.mesh(), &model, height),
+                });
+            }
+            objects.push(ObjectRt {
+                mesh,
+                material,
+                placement: p.placement,
+                parent: p.parent,
+                speed,
+            });
+        }
+    }
+    let camera = def.camera().cloned().unwrap_or(Camera::Path(Vec::new()));
+    SceneRt {
+        start,
+        duration: def.duration,
+        fade_in: def.fade_in,
+        fade_out: def.fade_out,
+        camera,
+        sky: def.sky.as_ref().map(|v| tables.resource(v)),
+        light: def.light,
+        fog: def.fog,
+        far: def.far,
+        objects,
+        capture,
+    }
+}
+
+/// The centre of the mesh's world bounding box, raised to `height` above its top.
+fn capture_centre(mesh: Option<&crate::field::Mesh>, model: &Mat4, height: f32) -> [f32; 3] {
+    let mut lo = [f32::INFINITY; 3];
+    let mut hi = [f32::NEG_INFINITY; 3];
+    for p in mesh.map(|m| &m.positions[..]).unwrap_or(&[]) {
+        let w = math::transform_point(model, *p);
+        for a in 0..3 {
+            lo[a] = lo[a].min(w[a]);
+            hi[a] = hi[a].max(w[a]);
+        }
+    }
+    if lo[0].is_nan() || lo[0] > hi[0] {
+        let o = math::transform_point(model, [0.0; 3]);
+        return [o[0], o[1] + height, o[2]];
+    }
+    [0.5 * (lo[0] + hi[0]), hi[1] + height, 0.5 * (lo[2] + hi[2])]
+}
