@@ -37,6 +37,12 @@ pub fn kind_colour(kind: Kind) -> Color32 {
         Kind::Field => Color32::from_rgb(90, 170, 240),
         Kind::Cube => Color32::from_rgb(240, 160, 60),
         Kind::Mesh => Color32::from_rgb(120, 210, 110),
+        Kind::Material => Color32::from_rgb(200, 120, 220),
+        Kind::Object => Color32::from_rgb(230, 220, 100),
+        Kind::Camera => Color32::from_rgb(110, 220, 210),
+        Kind::Text => Color32::from_rgb(235, 235, 235),
+        Kind::Scene => Color32::from_rgb(240, 110, 110),
+        Kind::Timeline => Color32::from_rgb(255, 150, 170),
     }
 }
 

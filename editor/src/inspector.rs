@@ -299,12 +299,123 @@ fn param_ui(
                 weights: w,
             })
         }
+        (Widget::Time, ParamValue::Num(v)) => {
+            let mut x = *v;
+            ui.add(
+                egui::DragValue::new(&mut x)
+                    .range(p.min..=p.max)
+                    .speed(0.05)
+                    .fixed_decimals(2)
+                    .suffix(" s"),
+            )
+            .changed()
+            .then_some(ParamValue::Num((x * 100.0).round() / 100.0))
+        }
+        (Widget::Text, ParamValue::Text(t)) => text_ui(ui, t).map(ParamValue::Text),
+        (Widget::Keys, ParamValue::Keys(keys)) => keys_ui(ui, keys).map(ParamValue::Keys),
         (_, other) => {
             ui.weak(format!("{}", other.to_json()))
                 .on_hover_text("A value this build cannot edit, kept as it is");
             None
         }
     }
+}
+
+/// A caption's text: one line, upper-cased as the font draws it; characters the font lacks are
+/// kept out, with a note saying which.
+fn text_ui(ui: &mut Ui, text: &str) -> Option<String> {
+    let mut t = text.to_string();
+    let changed = ui
+        .add(egui::TextEdit::singleline(&mut t).desired_width(180.0))
+        .changed();
+    if !changed {
+        return None;
+    }
+    let (kept, dropped): (String, String) = t
+        .chars()
+        .map(|c| c.to_uppercase().next().unwrap_or(c))
+        .partition(|c| grotto_runtime::scene::font::index_of(*c).is_some());
+    if !dropped.is_empty() {
+        ui.weak(format!("The font has no {dropped:?}"));
+    }
+    (!kept.is_empty() && kept != text).then_some(kept)
+}
+
+/// Camera keys: one collapsible row per key (time, position, view, up, field of view), add and
+/// remove buttons. Keys stay in time order (the encoder sorts them as well).
+fn keys_ui(
+    ui: &mut Ui,
+    keys: &[grotto_graph::value::Key],
+) -> Option<Vec<grotto_graph::value::Key>> {
+    let mut k = keys.to_vec();
+    let mut changed = false;
+    let mut remove = None;
+    let vec3 = |ui: &mut Ui, v: &mut [f32; 3], changed: &mut bool| {
+        ui.horizontal(|ui| {
+            for x in v.iter_mut() {
+                *changed |= ui.add(egui::DragValue::new(x).speed(0.01)).changed();
+            }
+        });
+    };
+    for (i, key) in k.iter_mut().enumerate() {
+        egui::CollapsingHeader::new(format!("Key {} at {:.2} s", i + 1, key.time))
+            .id_salt(("key", i))
+            .show(ui, |ui| {
+                egui::Grid::new(("key grid", i)).show(ui, |ui| {
+                    ui.label("Time");
+                    changed |= ui
+                        .add(
+                            egui::DragValue::new(&mut key.time)
+                                .range(0.0..=3600.0)
+                                .speed(0.05)
+                                .fixed_decimals(2)
+                                .suffix(" s"),
+                        )
+                        .changed();
+                    ui.end_row();
+                    ui.label("Position");
+                    vec3(ui, &mut key.position, &mut changed);
+                    ui.end_row();
+                    ui.label("View");
+                    vec3(ui, &mut key.view, &mut changed);
+                    ui.end_row();
+                    ui.label("Up");
+                    vec3(ui, &mut key.up, &mut changed);
+                    ui.end_row();
+                    ui.label("Field of view");
+                    changed |= ui
+                        .add(egui::Slider::new(&mut key.fov, 1.0..=170.0).suffix("°"))
+                        .changed();
+                    ui.end_row();
+                });
+                if k_len_ok(keys.len()) && ui.small_button("Remove key").clicked() {
+                    remove = Some(i);
+                }
+            });
+    }
+    if let Some(i) = remove {
+        k.remove(i);
+        changed = true;
+    }
+    if ui
+        .small_button("Add key")
+        .on_hover_text("A key one second after the last")
+        .clicked()
+        && let Some(last) = k.last().copied()
+    {
+        k.push(grotto_graph::value::Key {
+            time: last.time + 1.0,
+            ..last
+        });
+        changed = true;
+    }
+    k.sort_by(|a, b| a.time.total_cmp(&b.time));
+    changed.then_some(k)
+}
+
+/// A path keeps at least one key.
+fn k_len_ok(len: usize) -> bool {
+    len > 1
 }
 
 /// The gradient editor: a preview bar with a handle per stop (drag a handle to move its stop,

@@ -49,6 +49,19 @@ pub enum GraphError {
     NotFinite { node: NodeId, param: String },
     #[error("node {node}: parameter \"{param}\" has the wrong kind of value for its type")]
     BadValue { node: NodeId, param: String },
+    #[error("node {node}: parameter \"{param}\": {reason}")]
+    BadText {
+        node: NodeId,
+        param: String,
+        reason: String,
+    },
+    #[error("node {node}: parameter \"{param}\" needs 1 to {max} camera keys, it has {found}")]
+    BadKeys {
+        node: NodeId,
+        param: String,
+        found: usize,
+        max: u32,
+    },
     #[error("output \"{name}\" names node {node}, which does not exist")]
     MissingOutputNode { name: String, node: NodeId },
     #[error("the graph has no outputs")]
@@ -92,6 +105,8 @@ impl GraphError {
             | E::OutOfRange { node, .. }
             | E::NotFinite { node, .. }
             | E::BadValue { node, .. }
+            | E::BadText { node, .. }
+            | E::BadKeys { node, .. }
             | E::MissingOutputNode { node, .. }
             | E::TooManyShared { node }
             | E::Runtime { node, .. } => Some(*node),
@@ -223,6 +238,43 @@ pub fn check_node(graph: &Graph, id: NodeId, errors: &mut Vec<GraphError>) {
             }
             ParamValue::Num(v) if matches!(p.def.codec, Codec::Enum(_)) && v.fract() != 0.0 => {
                 errors.push(GraphError::BadValue { node: id, param });
+            }
+            ParamValue::Text(t) => {
+                let max = grotto_runtime::codec::MAX_TEXT_CHARS as usize;
+                let unknown = t
+                    .chars()
+                    .find(|c| grotto_runtime::scene::font::index_of(*c).is_none());
+                let reason = if let Some(c) = unknown {
+                    Some(format!(
+                        "the font has no {c:?} (it has A-Z, 0-9, Á Č Ď É Ě Í Ň Ó Ř Š Ť Ú Ů Ý Ž, space and ! ? . : \" , - ')"
+                    ))
+                } else if t.is_empty() {
+                    Some("a caption needs at least one character".to_string())
+                } else if t.chars().count() > max {
+                    Some(format!(
+                        "{} characters, a caption holds at most {max}",
+                        t.chars().count()
+                    ))
+                } else {
+                    None
+                };
+                if let Some(reason) = reason {
+                    errors.push(GraphError::BadText {
+                        node: id,
+                        param,
+                        reason,
+                    });
+                }
+            }
+            ParamValue::Keys(k)
+                if k.is_empty() || k.len() > grotto_runtime::codec::MAX_KEYS as usize =>
+            {
+                errors.push(GraphError::BadKeys {
+                    node: id,
+                    param,
+                    found: k.len(),
+                    max: grotto_runtime::codec::MAX_KEYS,
+                });
             }
             ParamValue::Stops(s)
                 if s.is_empty() || s.len() > grotto_runtime::codec::MAX_GRADIENT_STOPS =>

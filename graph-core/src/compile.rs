@@ -327,6 +327,13 @@ fn encode_op(e: &mut Encoder, graph: &Graph, id: NodeId, present: u8) -> Result<
             _ => Vec::new(),
         })
         .collect();
+    let keys: Vec<Vec<[f32; 11]>> = values
+        .iter()
+        .map(|v| match v {
+            ParamValue::Keys(k) => k.iter().map(crate::value::key_lanes).collect(),
+            _ => Vec::new(),
+        })
+        .collect();
     let mut rt = Vec::with_capacity(values.len());
     for (i, (v, p)) in values.iter().zip(def.params).enumerate() {
         rt.push(match v {
@@ -342,6 +349,8 @@ fn encode_op(e: &mut Encoder, graph: &Graph, id: NodeId, present: u8) -> Result<
                 taps: *taps,
                 weights,
             },
+            ParamValue::Keys(_) => RtParam::Keys(&keys[i]),
+            ParamValue::Text(t) => RtParam::Text(t),
             ParamValue::Raw(_) => {
                 return Err(GraphError::BadValue {
                     node: id,
@@ -353,7 +362,8 @@ fn encode_op(e: &mut Encoder, graph: &Graph, id: NodeId, present: u8) -> Result<
     e.op(def, present, &rt).map_err(|err| {
         let param = match err {
             grotto_runtime::EncodeError::ParamShape { param }
-            | grotto_runtime::EncodeError::ParamSize { param } => {
+            | grotto_runtime::EncodeError::ParamSize { param }
+            | grotto_runtime::EncodeError::UnknownChar { param, .. } => {
                 def.params.get(usize::from(param)).map_or("?", |p| p.name)
             }
             _ => "?",

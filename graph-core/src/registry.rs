@@ -23,6 +23,12 @@ pub enum Widget {
     Colour,
     Gradient,
     Kernel,
+    /// Seconds, in steps of 0.01.
+    Time,
+    /// A list of camera keys.
+    Keys,
+    /// A line of text in the bitmap font's characters.
+    Text,
 }
 
 /// One parameter as the editor sees it.
@@ -135,6 +141,9 @@ fn widget(p: &ParamDef) -> Widget {
         Codec::Rgba8 => Widget::Colour,
         Codec::Gradient => Widget::Gradient,
         Codec::Kernel => Widget::Kernel,
+        Codec::Time => Widget::Time,
+        Codec::Keys => Widget::Keys,
+        Codec::Text => Widget::Text,
     }
 }
 
@@ -144,7 +153,8 @@ fn step(p: &ParamDef) -> Option<f32> {
         Codec::Q16 => Some((p.max - p.min) / 65535.0),
         Codec::U8 | Codec::UVar | Codec::Seed | Codec::Enum(_) => Some(1.0),
         Codec::Rgba8 | Codec::Gradient => Some(1.0 / 255.0),
-        Codec::Small | Codec::Kernel => None,
+        Codec::Time => Some(0.01),
+        Codec::Small | Codec::Kernel | Codec::Keys | Codec::Text => None,
     }
 }
 

@@ -8,6 +8,7 @@
 use grotto_runtime::codec::Codec;
 use grotto_runtime::encode;
 use grotto_runtime::ops::{ParamDef, ParamDefault, Params};
+pub use grotto_runtime::scene::Key;
 use serde_json::{Value as Json, json};
 
 /// One gradient stop: position in [0, 1] and RGBA colour.
@@ -31,6 +32,10 @@ pub enum ParamValue {
         taps: u8,
         weights: Vec<f32>,
     },
+    /// Camera key points, in time order.
+    Keys(Vec<Key>),
+    /// A caption's text, in the characters the bitmap font has.
+    Text(String),
     /// A value this build cannot interpret, kept verbatim from the file.
     Raw(Json),
 }
@@ -77,6 +82,10 @@ impl ParamValue {
                 taps,
                 weights: weights.to_vec(),
             },
+            ParamDefault::Keys(k) => {
+                ParamValue::Keys(k.iter().map(|k| Key::from_lanes(k)).collect())
+            }
+            ParamDefault::Text(t) => ParamValue::Text(t.to_string()),
         }
     }
 
@@ -87,6 +96,8 @@ impl ParamValue {
             (Codec::Rgba8, ParamValue::Rgba(_))
                 | (Codec::Gradient, ParamValue::Stops(_))
                 | (Codec::Kernel, ParamValue::Kernel { .. })
+                | (Codec::Keys, ParamValue::Keys(_))
+                | (Codec::Text, ParamValue::Text(_))
                 | (
                     Codec::U8
                         | Codec::Seed
@@ -94,6 +105,7 @@ impl ParamValue {
                         | Codec::Q8
                         | Codec::Q16
                         | Codec::Small
+                        | Codec::Time
                         | Codec::Enum(_),
                     ParamValue::Num(_)
                 )
@@ -109,7 +121,10 @@ impl ParamValue {
                 .iter()
                 .all(|s| s.at.is_finite() && s.color.iter().all(|v| v.is_finite())),
             ParamValue::Kernel { weights, .. } => weights.iter().all(|v| v.is_finite()),
-            ParamValue::Raw(_) => true,
+            ParamValue::Keys(keys) => keys
+                .iter()
+                .all(|k| key_lanes(k).iter().all(|v| v.is_finite())),
+            ParamValue::Text(_) | ParamValue::Raw(_) => true,
         }
     }
 
@@ -134,6 +149,11 @@ impl ParamValue {
                 taps: *taps,
                 weights,
             }),
+            ParamValue::Keys(keys) => {
+                let lanes: Vec<[f32; 11]> = keys.iter().map(key_lanes).collect();
+                f(&encode::ParamValue::Keys(&lanes))
+            }
+            ParamValue::Text(t) => f(&encode::ParamValue::Text(t)),
             ParamValue::Raw(_) => return None,
         })
     }
@@ -160,6 +180,20 @@ impl ParamValue {
                     weights: w.to_vec(),
                 }
             }
+            Codec::Keys => ParamValue::Keys(
+                lanes
+                    .keys()
+                    .chunks_exact(Key::LANES)
+                    .map(Key::from_lanes)
+                    .collect(),
+            ),
+            Codec::Text => ParamValue::Text(
+                lanes
+                    .text()
+                    .iter()
+                    .filter_map(|g| grotto_runtime::scene::font::char_of(*g as u8))
+                    .collect(),
+            ),
             _ => ParamValue::Num(lanes.f32()),
         }
     }
@@ -180,6 +214,20 @@ impl ParamValue {
                 taps,
                 weights,
             } => json!({"dims": dims, "taps": taps, "weights": weights}),
+            ParamValue::Keys(keys) => Json::Array(
+                keys.iter()
+                    .map(|k| {
+                        json!({
+                            "t": num(k.time),
+                            "position": k.position.map(num),
+                            "view": k.view.map(num),
+                            "up": k.up.map(num),
+                            "fov": num(k.fov),
+                        })
+                    })
+                    .collect(),
+            ),
+            ParamValue::Text(t) => json!(t),
             ParamValue::Raw(j) => j.clone(),
         }
     }
@@ -216,10 +264,45 @@ impl ParamValue {
                     weights,
                 })
             })(),
+            Codec::Keys => j
+                .as_array()
+                .and_then(|a| a.iter().map(key_from_json).collect::<Option<Vec<_>>>())
+                .map(ParamValue::Keys),
+            Codec::Text => j.as_str().map(|t| ParamValue::Text(t.to_string())),
             _ => j.as_f64().map(|v| ParamValue::Num(v as f32)),
         });
         parsed.unwrap_or_else(|| ParamValue::Raw(j.clone()))
     }
+}
+
+/// A key as the encoder's lanes: time, position, view, up, field of view.
+pub fn key_lanes(k: &Key) -> [f32; 11] {
+    let (p, v, u) = (k.position, k.view, k.up);
+    [
+        k.time, p[0], p[1], p[2], v[0], v[1], v[2], u[0], u[1], u[2], k.fov,
+    ]
+}
+
+fn key_from_json(j: &Json) -> Option<Key> {
+    let f = |name: &str| j.get(name)?.as_f64().map(|v| v as f32);
+    let v3 = |name: &str| -> Option<[f32; 3]> {
+        let a = j.get(name)?.as_array()?;
+        if a.len() != 3 {
+            return None;
+        }
+        Some([
+            a[0].as_f64()? as f32,
+            a[1].as_f64()? as f32,
+            a[2].as_f64()? as f32,
+        ])
+    };
+    Some(Key {
+        time: f("t")?,
+        position: v3("position")?,
+        view: v3("view")?,
+        up: v3("up").unwrap_or([0.0, 1.0, 0.0]),
+        fov: f("fov")?,
+    })
 }
 
 /// The value `value` will have in the bytecode (and so in every evaluation): quantised by the

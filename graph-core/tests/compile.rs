@@ -14,7 +14,11 @@ fn per_operator_graphs() -> Vec<(String, Graph)> {
         let mut best = None;
         for size in [Size::d2(32, 32), Size::d3(16, 16, 16)] {
             let mut g = Graph::new();
-            g.size = if def.inputs.iter().any(|i| i.kind == Kind::Cube) || def.output == Kind::Cube
+            g.size = if def
+                .inputs
+                .iter()
+                .any(|i| i.kind == Kind::Cube && !i.optional)
+                || def.output == Kind::Cube
             {
                 Size::d2(16, 16)
             } else {
@@ -25,11 +29,7 @@ fn per_operator_graphs() -> Vec<(String, Graph)> {
                 if input.optional && k % 2 == 1 {
                     continue;
                 }
-                let feeder = match input.kind {
-                    Kind::Cube => "sky",
-                    _ => ["perlin", "voronoi", "midpoint"][k % 3],
-                };
-                let f = g.add(Node::new(feeder));
+                let f = feeder(&mut g, input.kind, k);
                 g.connect(f, id, k as u8);
             }
             g.outputs.push(Output {
@@ -45,6 +45,39 @@ fn per_operator_graphs() -> Vec<(String, Graph)> {
         out.push((def.name.to_string(), g));
     }
     out
+}
+
+/// A node giving a value of `kind` for input `k`: a generator for fields, the sky for cube maps, a
+/// terrain (2D graphs) or marching cubes (3D) for meshes, and for scene parts the first operator
+/// of the list that makes the kind, its required inputs fed the same way.
+fn feeder(g: &mut Graph, kind: Kind, k: usize) -> NodeId {
+    let generator = ["perlin", "voronoi", "midpoint"][k % 3];
+    match kind {
+        Kind::Cube => g.add(Node::new("sky")),
+        Kind::Field => g.add(Node::new(generator)),
+        Kind::Mesh => {
+            let mesher = if g.size.dims == 3 {
+                "marching_cubes"
+            } else {
+                "terrain"
+            };
+            let field = g.add(Node::new(generator));
+            let mesh = g.add(Node::new(mesher));
+            g.connect(field, mesh, 0);
+            mesh
+        }
+        _ => {
+            let maker = OPS.iter().find(|o| o.output == kind).unwrap();
+            let id = g.add(Node::new(maker.name));
+            for (i, input) in maker.inputs.iter().enumerate() {
+                if !input.optional {
+                    let f = feeder(g, input.kind, i);
+                    g.connect(f, id, i as u8);
+                }
+            }
+            id
+        }
+    }
 }
 
 #[test]

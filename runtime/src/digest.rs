@@ -267,6 +267,38 @@ pub fn frame(f: &Frame) -> u64 {
         h.floats(&o.model);
         h.floats(&o.phase);
     }
+    h.u64(f.moving.len() as u64);
+    for m in &f.moving {
+        h.u32(m.topology.0);
+        h.u32(m.material.0);
+        h.u32(m.first);
+        h.u32(m.count);
+    }
+    h.u64(f.vertices.len() as u64);
+    for v in &f.vertices {
+        h.floats(&v.position);
+        h.floats(&v.normal);
+        h.floats(&v.uv);
+    }
+    h.u64(f.batches.len() as u64);
+    for b in &f.batches {
+        h.u32(b.texture.map_or(u32::MAX, |t| t.0));
+        h.bytes(&[b.facing as u8, b.blend as u8]);
+        h.u32(b.first);
+        h.u32(b.count);
+    }
+    h.u64(f.particles.len() as u64);
+    for p in &f.particles {
+        h.floats(&p.position);
+        h.floats(&[p.size, p.angle]);
+        h.floats(&p.colour);
+        h.floats(&p.normal);
+    }
+    h.u64(f.updates.len() as u64);
+    for u in &f.updates {
+        h.u32(u.resource.0);
+        h.u64(u.version);
+    }
     h.u64(f.glyphs.len() as u64);
     f.glyphs.iter().for_each(|g| glyph_into(g, &mut h));
     h.finish()

@@ -118,6 +118,8 @@ fn every_sample_renders_and_reads_back_as_the_runtime_computed_it() {
                         check_png16(&file, f.data(), s.width(), s.height(), s.channels);
                     }
                 }
+                // Scene parts are played, not exported as files.
+                _ => {}
             }
         }
     }

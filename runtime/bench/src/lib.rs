@@ -87,6 +87,8 @@ enum Owned {
         taps: u8,
         weights: Vec<f32>,
     },
+    Keys(&'static [[f32; 11]]),
+    Text(&'static str),
 }
 
 /// One operator with its parameters: defaults from the operator list, overridden by name.
@@ -118,6 +120,8 @@ impl Call {
                     taps,
                     weights: weights.to_vec(),
                 },
+                ParamDefault::Keys(k) => Owned::Keys(k),
+                ParamDefault::Text(t) => Owned::Text(t),
             })
             .collect();
         Call { def, params }
@@ -179,6 +183,8 @@ impl Call {
                     taps: *taps,
                     weights,
                 },
+                Owned::Keys(k) => ParamValue::Keys(k),
+                Owned::Text(t) => ParamValue::Text(t),
             })
             .collect()
     }

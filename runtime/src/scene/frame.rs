@@ -112,6 +112,81 @@ pub struct DrawObject {
     pub phase: [f32; 2],
 }
 
+/// One vertex of a moving mesh.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Vertex {
+    pub position: Vec3,
+    pub normal: Vec3,
+    pub uv: [f32; 2],
+}
+
+/// A mesh whose vertices move (elastic systems, S4: carpets, the cobweb, lianas). Its triangles
+/// never change: they are the index list of the mesh resource `topology` (uploaded once, like
+/// any mesh). Its vertices this frame, in world space and in the order of that mesh's positions,
+/// are `Frame::vertices[first..first + count]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MovingMesh {
+    pub topology: ResourceId,
+    pub material: MaterialId,
+    pub first: u32,
+    pub count: u32,
+}
+
+/// Which way a particle's quad faces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Facing {
+    /// Always toward the camera (waterfalls, bubbles, leaves).
+    Camera,
+    /// Its own orientation, given by the particle's normal (moss tufts).
+    Fixed,
+}
+
+/// How a particle batch blends over the scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Blend {
+    /// Over the scene by the texture's (and colour's) alpha, drawn far to near.
+    Alpha,
+    /// Added to the scene (light: spray, glints).
+    Additive,
+}
+
+/// Particles drawn alike: `Frame::particles[first..first + count]` (S3).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParticleBatch {
+    /// A 2D field; grey is used as opacity, two channels as grey and opacity, RGBA as it is. None
+    /// for a soft round dot.
+    pub texture: Option<ResourceId>,
+    pub facing: Facing,
+    pub blend: Blend,
+    pub first: u32,
+    pub count: u32,
+}
+
+/// One particle's quad.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Particle {
+    /// Centre, world space.
+    pub position: Vec3,
+    /// Edge length, world units.
+    pub size: f32,
+    /// Linear RGB and opacity, multiplying the texture.
+    pub colour: [f32; 4],
+    /// For [`Facing::Fixed`] particles, the quad's normal (its up is the world's up, projected);
+    /// ignored for camera-facing ones.
+    pub normal: Vec3,
+    /// Rotation of the quad about its normal (or about the view direction), radians.
+    pub angle: f32,
+}
+
+/// A texture whose contents change while the intro plays (the cave's moisture, which waterfalls
+/// write into): its data now is [`super::Intro::resource`]'s, and `version` changes whenever it
+/// does, so a renderer re-uploads only then.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TextureUpdate {
+    pub resource: ResourceId,
+    pub version: u64,
+}
+
 /// Where to capture the scene into a cube map (S2 method 1) for water that reflects it. The
 /// capture shows the scene's sky and its objects except water, and does not change while the
 /// scene plays, so a renderer captures once per `key` (the thesis's static reflection skybox).
@@ -160,6 +235,14 @@ pub struct Frame {
     /// Set when a material of this scene reflects the captured scene.
     pub capture: Option<Capture>,
     pub objects: Vec<DrawObject>,
+    /// Meshes whose vertices move, with their vertices.
+    pub moving: Vec<MovingMesh>,
+    pub vertices: Vec<Vertex>,
+    /// Particle batches, with their particles.
+    pub batches: Vec<ParticleBatch>,
+    pub particles: Vec<Particle>,
+    /// Textures that changed since the program started, with their versions.
+    pub updates: Vec<TextureUpdate>,
     /// Caption glyphs, drawn over everything in order, in the font atlas [`super::Intro::font`].
     pub glyphs: Vec<GlyphQuad>,
     /// Opacity of the black quad drawn over the finished picture (S9 fades): 0 = none, 1 = black.
@@ -202,6 +285,11 @@ impl Default for Frame {
             },
             capture: None,
             objects: Vec::new(),
+            moving: Vec::new(),
+            vertices: Vec::new(),
+            batches: Vec::new(),
+            particles: Vec::new(),
+            updates: Vec::new(),
             glyphs: Vec::new(),
             fade: 0.0,
             ended: false,

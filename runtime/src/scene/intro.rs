@@ -293,6 +293,11 @@ impl Intro {
             0.0
         };
         frame.objects.clear();
+        frame.moving.clear();
+        frame.vertices.clear();
+        frame.batches.clear();
+        frame.particles.clear();
+        frame.updates.clear();
         frame.glyphs.clear();
         frame.capture = None;
         // The last scene with a length that has started (at the very end: the last one).

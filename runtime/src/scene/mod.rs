@@ -27,8 +27,9 @@ pub mod parts;
 
 pub use camera::{Camera, Dolly, Key, Orbit, View};
 pub use frame::{
-    CameraDesc, Capture, CaveDesc, DrawObject, Frame, MaterialDesc, MaterialId, Reflection,
-    ResourceId, SurfaceDesc, TerrainDesc, WaterDesc,
+    Blend, CameraDesc, Capture, CaveDesc, DrawObject, Facing, Frame, MaterialDesc, MaterialId,
+    MovingMesh, Particle, ParticleBatch, Reflection, ResourceId, SurfaceDesc, TerrainDesc,
+    TextureUpdate, Vertex, WaterDesc,
 };
 pub use intro::{Intro, SceneError};
 pub use parts::{

@@ -107,9 +107,8 @@ pub fn goldens() -> Vec<Golden> {
 /// `def` at its defaults, its inputs fed by fixtures at the given size.
 fn with_fixtures(def: &OpDef, dims: u8, size: [u32; 3]) -> Vec<u8> {
     let mut e = Encoder::new();
-    if dims > 0 {
-        e.size(dims, size);
-    }
+    // The size goes right before the first generator, where the compiler puts it.
+    let mut pending = (dims > 0).then_some((dims, size));
     let mut present = 0u8;
     let mut optional = 0;
     for (k, input) in def.inputs.iter().enumerate() {
@@ -121,7 +120,7 @@ fn with_fixtures(def: &OpDef, dims: u8, size: [u32; 3]) -> Vec<u8> {
             }
             present |= 1 << (optional - 1);
         }
-        fixture(&mut e, input.kind, k, dims);
+        fixture(&mut e, input.kind, k, dims, &mut pending);
     }
     e.op_defaults(def, present).unwrap();
     e.output();
@@ -132,12 +131,24 @@ fn with_fixtures(def: &OpDef, dims: u8, size: [u32; 3]) -> Vec<u8> {
 /// for cube maps, a terrain (2D) or marching-cubes mesh (3D) of a fixture for meshes, and for scene
 /// parts the first operator of the list that makes that kind, its required inputs fed the same
 /// way (so a new scene operator gets fixtures for free).
-pub fn fixture(e: &mut Encoder, kind: Kind, k: usize, dims: u8) {
+pub fn fixture(
+    e: &mut Encoder,
+    kind: Kind,
+    k: usize,
+    dims: u8,
+    pending: &mut Option<(u8, [u32; 3])>,
+) {
+    let mut generator = |e: &mut Encoder, name: &str| {
+        if let Some((dims, size)) = pending.take() {
+            e.size(dims, size);
+        }
+        e.op_defaults(op(name), 0).unwrap();
+    };
     match kind {
-        Kind::Field => e.op_defaults(op(FIXTURES[k % FIXTURES.len()]), 0).unwrap(),
-        Kind::Cube => e.op_defaults(op("sky"), 0).unwrap(),
+        Kind::Field => generator(e, FIXTURES[k % FIXTURES.len()]),
+        Kind::Cube => generator(e, "sky"),
         Kind::Mesh => {
-            e.op_defaults(op(FIXTURES[k % FIXTURES.len()]), 0).unwrap();
+            generator(e, FIXTURES[k % FIXTURES.len()]);
             let mesher = if dims == 3 {
                 "marching_cubes"
             } else {
@@ -165,7 +176,7 @@ pub fn fixture(e: &mut Encoder, kind: Kind, k: usize, dims: u8) {
                         continue;
                     }
                 }
-                fixture(e, input.kind, i, dims);
+                fixture(e, input.kind, i, dims, pending);
             }
             e.op_defaults(maker, present).unwrap();
         }

@@ -111,7 +111,29 @@ pub fn describe(ty: &ValueType) -> String {
         }
         Kind::Cube => format!("cube map 6×{}², {ch}", s.width()),
         Kind::Mesh => format!("mesh (at most {} triangles)", ty.max_triangles()),
+        Kind::Material => "material".to_string(),
+        Kind::Object => plural(ty.count(), "object"),
+        Kind::Camera => format!("camera ({})", plural(ty.count(), "key")),
+        Kind::Text => format!(
+            "{} ({})",
+            plural(ty.extra(), "caption"),
+            plural(ty.count(), "character")
+        ),
+        Kind::Scene => format!(
+            "{} ({:.2} s)",
+            plural(ty.count(), "scene"),
+            f64::from(ty.extra()) / 100.0
+        ),
+        Kind::Timeline => format!(
+            "timeline of {} ({:.2} s)",
+            plural(ty.count(), "scene"),
+            f64::from(ty.extra()) / 100.0
+        ),
     }
+}
+
+fn plural(n: u32, what: &str) -> String {
+    format!("{n} {what}{}", if n == 1 { "" } else { "s" })
 }
 
 fn type_json(ty: &ValueType) -> serde_json::Value {
@@ -125,6 +147,19 @@ fn type_json(ty: &ValueType) -> serde_json::Value {
             "kind": "field",
             "size": &s.size[..usize::from(s.dims)],
             "channels": s.channels,
+        }),
+        Kind::Material => serde_json::json!({ "kind": "material" }),
+        Kind::Object => serde_json::json!({ "kind": "objects", "count": ty.count() }),
+        Kind::Camera => serde_json::json!({ "kind": "camera", "keys": ty.count() }),
+        Kind::Text => serde_json::json!({
+            "kind": "text",
+            "captions": ty.extra(),
+            "characters": ty.count(),
+        }),
+        Kind::Scene | Kind::Timeline => serde_json::json!({
+            "kind": if ty.kind == Kind::Scene { "scenes" } else { "timeline" },
+            "scenes": ty.count(),
+            "seconds": f64::from(ty.extra()) / 100.0,
         }),
     }
 }
