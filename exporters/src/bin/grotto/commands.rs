@@ -189,7 +189,12 @@ fn export_all(
     std::fs::create_dir_all(out).map_err(|e| CliError::at(out, e))?;
     let mut written = Vec::new();
     for ((value, stem), ty) in values.iter().zip(stems).zip(program.outputs()) {
-        let files = export_value(value, &out.join(stem), options)?;
+        // Scene parts are played (`grotto frame`, the player), not written as files.
+        let files = if value.kind().is_scene_part() {
+            Vec::new()
+        } else {
+            export_value(value, &out.join(stem), options)?
+        };
         written.push(Written {
             name: stem.clone(),
             ty: *ty,
@@ -229,6 +234,9 @@ fn report(written: &[Written], json: bool, extra: serde_json::Value, elapsed: f6
         let files = match (first, w.files.len()) {
             (Some(f), 1) => f,
             (Some(f), n) => format!("{f} and {} more", n - 1),
+            (None, _) if w.ty.kind.is_scene_part() => {
+                "played, not written (see `grotto frame`)".to_string()
+            }
             (None, _) => String::new(),
         };
         println!("{}: {what} → {files}", w.name);

@@ -7,6 +7,7 @@
 #![allow(clippy::print_stdout, clippy::print_stderr)] // reason: a command line reports on stdout and stderr
 
 mod commands;
+mod frame;
 mod info;
 mod progress;
 
@@ -181,6 +182,26 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Print what is on screen at the given times: camera, objects, particles, captions, fade
+    /// (the frame description the renderer draws), for a project or program with a timeline or
+    /// scene output.
+    Frame {
+        /// A project (.json) or a program (.gbc).
+        input: PathBuf,
+        /// Seconds from the start; repeat for several frames.
+        #[arg(
+            long = "time",
+            value_name = "SECONDS",
+            default_value = "0",
+            num_args = 1
+        )]
+        times: Vec<f32>,
+        /// Threads to run the program on; frames never depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        #[arg(long)]
+        json: bool,
+    },
     /// Write a C header with the program as a byte array and its size.
     ExportC {
         /// The program (.gbc).
@@ -254,6 +275,12 @@ fn dispatch(cli: Cli) -> Result<()> {
             no_run,
             json,
         } => info::info(&input, !no_run, json),
+        Command::Frame {
+            input,
+            times,
+            threads: t,
+            json,
+        } => frame::frame(&input, &times, threads(t)?, json),
         Command::ExportC {
             program,
             output,
