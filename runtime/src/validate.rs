@@ -64,6 +64,11 @@ pub struct ValidateError {
 pub enum ValidateErrorKind {
     /// The bytes did not decode.
     Decode(crate::bytecode::DecodeErrorKind),
+    /// The operator with this opcode is not compiled into this runtime (its cargo feature
+    /// `op-<name>` was off when the runtime was built; `grotto features` lists a program's).
+    NotCompiled {
+        opcode: u8,
+    },
     ProgramTooLong {
         len: u32,
         limit: u32,
@@ -159,6 +164,21 @@ impl core::fmt::Display for ValidateError {
                 expected,
                 found,
             } => write!(f, "input {input} must be {expected:?}, found {found:?}"),
+            K::NotCompiled { opcode } => {
+                let name = ops::by_opcode(opcode).map_or("", |d| d.name);
+                if name.is_empty() {
+                    write!(
+                        f,
+                        "operator {opcode:#04x} is not compiled into this runtime"
+                    )
+                } else {
+                    write!(
+                        f,
+                        "operator {name} ({opcode:#04x}) is not compiled into this runtime \
+                         (cargo feature op-{name})"
+                    )
+                }
+            }
             K::Type(t) => write!(f, "{t:?}"),
             K::SlotOutOfRange { slot, limit } => {
                 write!(f, "slot {slot} out of range (limit {limit})")
@@ -312,6 +332,9 @@ impl Program {
                             crate::bytecode::DecodeErrorKind::UnknownOpcode(op),
                         )));
                     };
+                    if !ops::compiled(def.opcode) {
+                        return Err(fail(K::NotCompiled { opcode: def.opcode }));
+                    }
                     // Which declared inputs are on the stack, in order (the last one on top).
                     let (here, wanted) = def.present_inputs(present);
                     let mut inputs: [Option<ValueType>; 8] = [None; 8];

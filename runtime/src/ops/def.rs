@@ -190,6 +190,8 @@ pub enum TypeError {
     KernelDims { kernel: u8, input: u8 },
     /// A size computation overflowed.
     Overflow,
+    /// The operator is not compiled into this build (its cargo feature `op-<name>` is off).
+    NotCompiled,
 }
 
 /// What an operator's `run` receives.

@@ -14,6 +14,7 @@
 mod combine;
 mod def;
 mod filter;
+mod gate;
 mod geometry;
 mod midpoint;
 mod noise;
@@ -27,6 +28,9 @@ pub use def::{
     Category, InferCtx, Inferred, InputDef, OpCtx, OpDef, ParamDef, ParamDefault, Params, TypeError,
 };
 pub use filter::{SLOPE_UNIT, blur_radii, box_blur, box_blur_axis, box_blur_reference, run_length};
+#[cfg(feature = "meta")]
+pub use gate::feature;
+pub use gate::{FEATURE_PREFIX, compiled, used_by};
 pub use geometry::{Extract, MC, MT, NormalMode, Scheme, extract, noise_1d, terrain, tunnel_curve};
 pub use midpoint::{midpoint_field, midpoint_raw};
 pub use perlin::{PerlinParams, perlin_point, perlin_reference};
@@ -190,8 +194,13 @@ const SURFACE_PARAMS: &[ParamDef] = &[
     NORMALS,
 ];
 
-/// Every operator, in opcode order. Append only: an opcode is never renumbered or reused.
-pub static OPS: [OpDef; 33] = [
+/// Every operator, in opcode order: `DECLARED` with the operators whose cargo feature is off
+/// cut off from their code (they keep their entry, see [`gate`]).
+pub static OPS: [OpDef; DECLARED.len()] = gate::compiled_only(DECLARED, gate::MASK);
+
+/// Every operator as declared, in opcode order. Append only: an opcode is never renumbered or
+/// reused.
+const DECLARED: [OpDef; 33] = [
     // --- Generators (R1–R3, V1–V3, T4) ---------------------------------------------------------
     OpDef {
         opcode: 0x10,
