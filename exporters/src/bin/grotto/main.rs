@@ -7,6 +7,7 @@
 #![allow(clippy::print_stdout, clippy::print_stderr)] // reason: a command line reports on stdout and stderr
 
 mod commands;
+mod features;
 mod info;
 mod progress;
 
@@ -192,6 +193,15 @@ enum Command {
         #[arg(long)]
         name: Option<String>,
     },
+    /// Print the operators a program uses as the cargo features of grotto-runtime that compile
+    /// only those in: `cargo build --no-default-features --features "$(grotto features P)"`.
+    Features {
+        /// A project (.json) or a program (.gbc).
+        input: PathBuf,
+        /// How to print them.
+        #[arg(long, value_enum, default_value = "cargo")]
+        format: features::FeaturesFormat,
+    },
     /// Write a Rust snippet with the program as a static byte array.
     ExportRust {
         /// The program (.gbc).
@@ -259,6 +269,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             output,
             name,
         } => commands::export_source(&program, &output, name, commands::Language::C),
+        Command::Features { input, format } => features::features(&input, format),
         Command::ExportRust {
             program,
             output,
