@@ -1,0 +1,518 @@
+//! The exported functions: each checks its pointers, calls the safe core (`state.rs`) and
+//! reports the outcome as a status and, when the caller passed a `grotto_error`, a code, an
+//! offset and a message.
+//!
+//! This is the only module with `unsafe` code: turning C's pointers into Rust values. Every
+//! pointer is checked for NULL before use; writes through out-pointers are unaligned writes, so
+//! a misaligned (but valid) pointer is no undefined behaviour either. What the API cannot check
+//! is that a non-NULL pointer points at as much memory as the caller claims: that is C's part
+//! of the contract, stated in the header.
+
+#![allow(
+    unsafe_code,
+    reason = "the C boundary: raw pointers in, raw pointers out"
+)]
+
+use core::ffi::c_char;
+use core::fmt::Write as _;
+use core::ptr::{self, NonNull};
+
+use grotto_runtime::Limits;
+
+use crate::state::{self, Array, Elements, Failure};
+use crate::types::*;
+
+/// Writes `value` through `out` when it is not NULL.
+///
+/// # Safety
+/// `out` is NULL or valid for writing a `T` (any alignment).
+unsafe fn put<T>(out: *mut T, value: T) {
+    if let Some(out) = NonNull::new(out) {
+        // SAFETY: the caller's contract; `write_unaligned` needs no alignment.
+        unsafe { out.write_unaligned(value) };
+    }
+}
+
+/// The `len` bytes at `bytes` (NULL is allowed for `len == 0`).
+///
+/// # Safety
+/// `bytes` is NULL or valid for reading `len` bytes that nothing writes during the call.
+unsafe fn byte_slice<'a>(bytes: *const u8, len: usize) -> Result<&'a [u8], Failure> {
+    if len == 0 {
+        return Ok(&[]);
+    }
+    if bytes.is_null() {
+        return Err(Failure::Null("bytes"));
+    }
+    if len > isize::MAX as usize {
+        return Err(Failure::Length(len));
+    }
+    // SAFETY: non-NULL, `len` within `isize::MAX`, and the caller's contract for the rest; u8
+    // has no alignment.
+    Ok(unsafe { core::slice::from_raw_parts(bytes, len) })
+}
+
+/// Bytes of a message written into a fixed buffer, cut at a character boundary.
+struct Message {
+    bytes: [u8; GROTTO_MESSAGE_BYTES],
+    len: usize,
+}
+
+impl core::fmt::Write for Message {
+    fn write_str(&mut self, s: &str) -> core::fmt::Result {
+        // One byte stays for the NUL.
+        let room = GROTTO_MESSAGE_BYTES - 1 - self.len;
+        let mut take = s.len().min(room);
+        while !s.is_char_boundary(take) {
+            take -= 1;
+        }
+        self.bytes[self.len..self.len + take].copy_from_slice(&s.as_bytes()[..take]);
+        self.len += take;
+        Ok(())
+    }
+}
+
+/// The status of `result`, written with its message into `error` (when not NULL).
+///
+/// # Safety
+/// `error` is NULL or valid for writing a `grotto_error`.
+unsafe fn finish(function: &str, result: Result<(), Failure>, error: *mut grotto_error) -> i32 {
+    let (code, offset) = match &result {
+        Ok(()) => (GROTTO_OK, GROTTO_NO_OFFSET),
+        Err(f) => (f.code(), f.offset()),
+    };
+    if !error.is_null() {
+        let mut message = Message {
+            bytes: [0; GROTTO_MESSAGE_BYTES],
+            len: 0,
+        };
+        if let Err(f) = &result {
+            // Writing into `Message` never fails; a long message is cut.
+            let _ = write!(message, "{function}: {f}");
+        }
+        let mut report = grotto_error {
+            code,
+            offset,
+            message: [0; GROTTO_MESSAGE_BYTES],
+        };
+        for (c, b) in report.message.iter_mut().zip(message.bytes) {
+            *c = b as c_char;
+        }
+        // SAFETY: `error` is not NULL; the caller's contract for the rest.
+        unsafe { put(error, report) };
+    }
+    code
+}
+
+/// Copies element array `which` of output `index` into `data` (room for `capacity` elements),
+/// and its length in elements into `len`.
+///
+/// # Safety
+/// `data` is NULL or valid for writing `capacity` 4-byte elements; `len` is NULL or valid for
+/// writing a `size_t`.
+unsafe fn copy_out(
+    outputs: grotto_outputs,
+    index: u32,
+    which: Array,
+    data: *mut u8,
+    capacity: usize,
+    len: *mut usize,
+) -> Result<(), Failure> {
+    state::with_output(outputs, index, |value| {
+        let elements: Elements<'_> = state::array(value, index, which)?;
+        let needed = elements.len();
+        // SAFETY: `len` is NULL or writable (the caller's contract).
+        unsafe { put(len, needed) };
+        if data.is_null() {
+            // A size query: NULL data with no room asks only for the length.
+            return match (capacity, len.is_null()) {
+                (0, false) => Ok(()),
+                (0, true) => Err(Failure::Null("len")),
+                _ => Err(Failure::Null("data")),
+            };
+        }
+        if capacity < needed {
+            return Err(Failure::Buffer { needed, capacity });
+        }
+        // SAFETY: `elements` is a live array of `elements.bytes()` bytes (the lock is held);
+        // `data` is not NULL and has room for `capacity ≥ needed` elements of 4 bytes by the
+        // caller's contract; a byte copy needs no alignment; a Rust array and a C buffer do not
+        // overlap.
+        unsafe { ptr::copy_nonoverlapping(elements.as_ptr(), data, elements.bytes()) };
+        Ok(())
+    })
+}
+
+/// Fills `*limits` with the runtime's default limits (generous: for a desktop machine).
+///
+/// # Safety
+/// `limits` is NULL or valid for writing a `grotto_limits`; `error` likewise for a
+/// `grotto_error`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn grotto_limits_default(
+    limits: *mut grotto_limits,
+    error: *mut grotto_error,
+) -> grotto_status {
+    let result = if limits.is_null() {
+        Err(Failure::Null("limits"))
+    } else {
+        // SAFETY: not NULL; the caller's contract.
+        unsafe { put(limits, grotto_limits::from(Limits::default())) };
+        Ok(())
+    };
+    // SAFETY: the caller's contract for `error`.
+    unsafe { finish("grotto_limits_default", result, error) }
+}
+
+/// Decodes and validates `len` bytes of bytecode against `limits` (NULL: the defaults) and
+/// stores the program's handle in `*program` (0 on failure).
+///
+/// # Safety
+/// `bytes` is NULL or readable for `len` bytes; `limits` NULL or readable; `program` NULL or
+/// writable; `error` NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn grotto_program_load(
+    bytes: *const u8,
+    len: usize,
+    limits: *const grotto_limits,
+    program: *mut grotto_program,
+    error: *mut grotto_error,
+) -> grotto_status {
+    // SAFETY: `program` is NULL or writable (the caller's contract).
+    unsafe { put(program, 0) };
+    let result = (|| {
+        if program.is_null() {
+            return Err(Failure::Null("program"));
+        }
+        // SAFETY: the caller's contract for `bytes` and `len`.
+        let bytes = unsafe { byte_slice(bytes, len) }?;
+        let limits = match NonNull::new(limits.cast_mut()) {
+            None => Limits::default(),
+            // SAFETY: not NULL, readable by the caller's contract, any alignment.
+            Some(l) => Limits::from(unsafe { l.read_unaligned() }),
+        };
+        let handle = state::load(bytes, &limits)?;
+        // SAFETY: `program` is not NULL and writable.
+        unsafe { put(program, handle) };
+        Ok(())
+    })();
+    // SAFETY: the caller's contract for `error`.
+    unsafe { finish("grotto_program_load", result, error) }
+}
+
+/// Frees a program. Its handle (and every copy) is dead afterwards; freeing it again returns
+/// `GROTTO_ERR_HANDLE`. Outputs of earlier runs stay valid.
+///
+/// # Safety
+/// `error` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn grotto_program_free(
+    program: grotto_program,
+    error: *mut grotto_error,
+) -> grotto_status {
+    let result = state::free_program(program);
+    // SAFETY: the caller's contract for `error`.
+    unsafe { finish("grotto_program_free", result, error) }
+}
+
+/// The number of outputs the program makes.
+///
+/// # Safety
+/// `count` is NULL or writable; `error` likewise.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn grotto_program_output_count(
+    program: grotto_program,
+    count: *mut u32,
+    error: *mut grotto_error,
+) -> grotto_status {
+    let result = (|| {
+        if count.is_null() {
+            return Err(Failure::Null("count"));
+        }
+        let n = state::program_output_count(program)?;
+        // SAFETY: not NULL, writable by the caller's contract.
+        unsafe { put(count, n) };
+        Ok(())
+    })();
+    // SAFETY: the caller's contract for `error`.
+    unsafe { finish("grotto_program_output_count", result, error) }
+}
+
+/// The kind and shape output `index` will have, known before running (a mesh's vertex and
+/// triangle counts are the most it may have).
+///
+/// # Safety
+/// `info` is NULL or writable; `error` likewise.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn grotto_program_output_info(
+    program: grotto_program,
+    index: u32,
+    info: *mut grotto_output_info,
+    error: *mut grotto_error,
+) -> grotto_status {
+    let result = (|| {
+        if info.is_null() {
+            return Err(Failure::Null("info"));
+        }
+        let i = state::program_output_info(program, index)?;
+        // SAFETY: not NULL, writable by the caller's contract.
+        unsafe { put(info, i) };
+        Ok(())
+    })();
+    // SAFETY: the caller's contract for `error`.
+    unsafe { finish("grotto_program_output_info", result, error) }
+}
+
+/// Runs the program on `threads` threads (1 to `GROTTO_MAX_THREADS`; the results are the same
+/// bits for any count) and stores the handle of its outputs in `*outputs` (0 on failure).
+///
+/// # Safety
+/// `outputs` is NULL or writable; `error` likewise.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn grotto_program_run(
+    program: grotto_program,
+    threads: u32,
+    outputs: *mut grotto_outputs,
+    error: *mut grotto_error,
+) -> grotto_status {
+    // SAFETY: `outputs` is NULL or writable (the caller's contract).
+    unsafe { put(outputs, 0) };
+    let result = (|| {
+        if outputs.is_null() {
+            return Err(Failure::Null("outputs"));
+        }
+        let handle = state::run(program, threads)?;
+        // SAFETY: not NULL, writable by the caller's contract.
+        unsafe { put(outputs, handle) };
+        Ok(())
+    })();
+    // SAFETY: the caller's contract for `error`.
+    unsafe { finish("grotto_program_run", result, error) }
+}
+
+/// Frees the outputs of a run; the handle is dead afterwards.
+///
+/// # Safety
+/// `error` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn grotto_outputs_free(
+    outputs: grotto_outputs,
+    error: *mut grotto_error,
+) -> grotto_status {
+    let result = state::free_outputs(outputs);
+    // SAFETY: the caller's contract for `error`.
+    unsafe { finish("grotto_outputs_free", result, error) }
+}
+
+/// The number of outputs of a run.
+///
+/// # Safety
+/// `count` is NULL or writable; `error` likewise.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn grotto_outputs_count(
+    outputs: grotto_outputs,
+    count: *mut u32,
+    error: *mut grotto_error,
+) -> grotto_status {
+    let result = (|| {
+        if count.is_null() {
+            return Err(Failure::Null("count"));
+        }
+        let n = state::output_count(outputs)?;
+        // SAFETY: not NULL, writable by the caller's contract.
+        unsafe { put(count, n) };
+        Ok(())
+    })();
+    // SAFETY: the caller's contract for `error`.
+    unsafe { finish("grotto_outputs_count", result, error) }
+}
+
+/// The kind and shape of output `index` of a run (a mesh's actual counts).
+///
+/// # Safety
+/// `info` is NULL or writable; `error` likewise.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn grotto_outputs_info(
+    outputs: grotto_outputs,
+    index: u32,
+    info: *mut grotto_output_info,
+    error: *mut grotto_error,
+) -> grotto_status {
+    let result = (|| {
+        if info.is_null() {
+            return Err(Failure::Null("info"));
+        }
+        let i = state::with_output(outputs, index, |v| Ok(grotto_output_info::of_value(v)))?;
+        // SAFETY: not NULL, writable by the caller's contract.
+        unsafe { put(info, i) };
+        Ok(())
+    })();
+    // SAFETY: the caller's contract for `error`.
+    unsafe { finish("grotto_outputs_info", result, error) }
+}
+
+/// The shared body of the five copy functions.
+///
+/// # Safety
+/// As [`copy_out`], and `error` NULL or writable.
+unsafe fn copy_function(
+    function: &str,
+    outputs: grotto_outputs,
+    index: u32,
+    which: Array,
+    data: *mut u8,
+    capacity: usize,
+    len: *mut usize,
+    error: *mut grotto_error,
+) -> grotto_status {
+    // SAFETY: the caller's contract, passed on.
+    let result = unsafe { copy_out(outputs, index, which, data, capacity, len) };
+    // SAFETY: the caller's contract for `error`.
+    unsafe { finish(function, result, error) }
+}
+
+/// Copies a field's or cube map's samples (`values` floats, channels interleaved, x fastest;
+/// a cube map's faces in the order +X −X +Y −Y +Z −Z) into `data`, which has room for
+/// `capacity` floats, and stores their number in `*len`. With `data` NULL and `capacity` 0 it
+/// only stores the number. A buffer too small: `GROTTO_ERR_BUFFER`, nothing copied.
+///
+/// # Safety
+/// `data` is NULL or writable for `capacity` floats; `len` NULL or writable; `error` likewise.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn grotto_outputs_field(
+    outputs: grotto_outputs,
+    index: u32,
+    data: *mut f32,
+    capacity: usize,
+    len: *mut usize,
+    error: *mut grotto_error,
+) -> grotto_status {
+    // SAFETY: the caller's contract, passed on.
+    unsafe {
+        copy_function(
+            "grotto_outputs_field",
+            outputs,
+            index,
+            Array::Samples,
+            data.cast(),
+            capacity,
+            len,
+            error,
+        )
+    }
+}
+
+/// Copies a mesh's vertex positions (x, y, z per vertex) like [`grotto_outputs_field`];
+/// `capacity` and `*len` count floats.
+///
+/// # Safety
+/// As [`grotto_outputs_field`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn grotto_outputs_positions(
+    outputs: grotto_outputs,
+    index: u32,
+    data: *mut f32,
+    capacity: usize,
+    len: *mut usize,
+    error: *mut grotto_error,
+) -> grotto_status {
+    // SAFETY: the caller's contract, passed on.
+    unsafe {
+        copy_function(
+            "grotto_outputs_positions",
+            outputs,
+            index,
+            Array::Positions,
+            data.cast(),
+            capacity,
+            len,
+            error,
+        )
+    }
+}
+
+/// Copies a mesh's unit normals (x, y, z per vertex); `capacity` and `*len` count floats.
+///
+/// # Safety
+/// As [`grotto_outputs_field`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn grotto_outputs_normals(
+    outputs: grotto_outputs,
+    index: u32,
+    data: *mut f32,
+    capacity: usize,
+    len: *mut usize,
+    error: *mut grotto_error,
+) -> grotto_status {
+    // SAFETY: the caller's contract, passed on.
+    unsafe {
+        copy_function(
+            "grotto_outputs_normals",
+            outputs,
+            index,
+            Array::Normals,
+            data.cast(),
+            capacity,
+            len,
+            error,
+        )
+    }
+}
+
+/// Copies a mesh's texture coordinates (u, v per vertex, none for a mesh without UVs);
+/// `capacity` and `*len` count floats.
+///
+/// # Safety
+/// As [`grotto_outputs_field`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn grotto_outputs_uvs(
+    outputs: grotto_outputs,
+    index: u32,
+    data: *mut f32,
+    capacity: usize,
+    len: *mut usize,
+    error: *mut grotto_error,
+) -> grotto_status {
+    // SAFETY: the caller's contract, passed on.
+    unsafe {
+        copy_function(
+            "grotto_outputs_uvs",
+            outputs,
+            index,
+            Array::Uvs,
+            data.cast(),
+            capacity,
+            len,
+            error,
+        )
+    }
+}
+
+/// Copies a mesh's triangles (three vertex indices each, counter-clockwise seen from outside);
+/// `capacity` and `*len` count indices.
+///
+/// # Safety
+/// `data` is NULL or writable for `capacity` indices; `len` NULL or writable; `error` likewise.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn grotto_outputs_indices(
+    outputs: grotto_outputs,
+    index: u32,
+    data: *mut u32,
+    capacity: usize,
+    len: *mut usize,
+    error: *mut grotto_error,
+) -> grotto_status {
+    // SAFETY: the caller's contract, passed on.
+    unsafe {
+        copy_function(
+            "grotto_outputs_indices",
+            outputs,
+            index,
+            Array::Indices,
+            data.cast(),
+            capacity,
+            len,
+            error,
+        )
+    }
+}
