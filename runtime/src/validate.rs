@@ -341,8 +341,10 @@ impl Program {
                     if stack.len() < wanted {
                         return Err(fail(K::StackUnderflow));
                     }
-                    let mut popped = stack.split_off(stack.len() - wanted).into_iter();
-                    let mut consumed = Vec::with_capacity(wanted);
+                    // The inputs are the top `wanted` values; they leave the stack once the
+                    // output is accounted for.
+                    let base = stack.len() - wanted;
+                    let mut popped = stack[base..].iter();
                     for (i, input) in def.inputs.iter().enumerate() {
                         if here[i] {
                             let Some(v) = popped.next() else {
@@ -356,7 +358,6 @@ impl Program {
                                 }));
                             }
                             inputs[i] = Some(v.ty);
-                            consumed.push(v);
                         }
                     }
                     if def.sized {
@@ -400,7 +401,7 @@ impl Program {
                             limit: limits.max_fuel,
                         }));
                     }
-                    for v in consumed {
+                    for v in stack.drain(base..) {
                         release(&mut refs, &mut live, v.id);
                     }
                     refs.push((1, out_bytes));

@@ -15,7 +15,7 @@ use crate::codec;
 use crate::exec::ExecError;
 use crate::field::{Field, Value, ValueType, luma};
 
-use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError};
+use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError, rows};
 
 /// Channel `c` of sample `s` of a field with `channels` channels, seen as a field of more
 /// channels: grey repeats into every colour channel, a missing alpha (channel 3) is 1, any other
@@ -108,7 +108,7 @@ pub fn run_constant(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let colour = Params::new(ctx.params).rgba();
     let mut out = ctx.alloc_out_for_overwrite()?;
     let row_len = out.shape().row_len();
-    ctx.par.rows(out.data_mut(), row_len, |_, row| {
+    rows(&ctx.par, out.data_mut(), row_len, |_, row| {
         for s in row.chunks_exact_mut(4) {
             s.copy_from_slice(&colour);
         }
@@ -125,7 +125,7 @@ fn per_colour_channel(
     let shape = out.shape();
     let row_len = shape.row_len();
     if shape.channels == 4 {
-        ctx.par.rows(out.data_mut(), row_len, |_, row| {
+        rows(&ctx.par, out.data_mut(), row_len, |_, row| {
             for s in row.chunks_exact_mut(4) {
                 s[0] = f(s[0]);
                 s[1] = f(s[1]);
@@ -133,7 +133,7 @@ fn per_colour_channel(
             }
         })?;
     } else {
-        ctx.par.rows(out.data_mut(), row_len, |_, row| {
+        rows(&ctx.par, out.data_mut(), row_len, |_, row| {
             for v in row.iter_mut() {
                 *v = f(*v);
             }
@@ -166,7 +166,7 @@ pub fn run_clamp(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let (lo, hi) = (p.f32(), p.f32());
     let mut out = ctx.take_field(0)?;
     let row_len = out.shape().row_len();
-    ctx.par.rows(out.data_mut(), row_len, |_, row| {
+    rows(&ctx.par, out.data_mut(), row_len, |_, row| {
         for v in row.iter_mut() {
             *v = v.min(hi).max(lo);
         }
@@ -182,7 +182,7 @@ pub fn run_extract(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let ch = src.shape().channels as usize;
     let mut out = ctx.alloc_out_for_overwrite()?;
     let row_len = out.shape().row_len();
-    ctx.par.rows(out.data_mut(), row_len, |r, row| {
+    rows(&ctx.par, out.data_mut(), row_len, |r, row| {
         let input = src.row(r);
         for (o, s) in row.iter_mut().zip(input.chunks_exact(ch)) {
             *o = if which == 4 {
@@ -201,7 +201,7 @@ pub fn run_compose(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let shape = out.shape();
     let channels = shape.channels as usize;
     let inputs: [Option<&Field>; 4] = core::array::from_fn(|i| ctx.opt_field(i));
-    ctx.par.rows(out.data_mut(), shape.row_len(), |r, row| {
+    rows(&ctx.par, out.data_mut(), shape.row_len(), |r, row| {
         for (c, input) in inputs.iter().enumerate().take(channels) {
             let Some(f) = input else { continue };
             let src = f.row(r);
@@ -234,7 +234,7 @@ fn binary(
         let b = ctx.field(1);
         let row_len = out.shape().row_len();
         if ca == 4 {
-            ctx.par.rows(out.data_mut(), row_len, |r, row| {
+            rows(&ctx.par, out.data_mut(), row_len, |r, row| {
                 for (o, s) in row.chunks_exact_mut(4).zip(b.row(r).chunks_exact(4)) {
                     o[0] = f(o[0], s[0]);
                     o[1] = f(o[1], s[1]);
@@ -242,7 +242,7 @@ fn binary(
                 }
             })?;
         } else {
-            ctx.par.rows(out.data_mut(), row_len, |r, row| {
+            rows(&ctx.par, out.data_mut(), row_len, |r, row| {
                 for (o, s) in row.iter_mut().zip(b.row(r)) {
                     *o = f(*o, *s);
                 }
@@ -254,7 +254,7 @@ fn binary(
     let mut out = ctx.alloc_out_for_overwrite()?;
     let alpha_from_a = ca == 4 || cb != 4;
     let row_len = out.shape().row_len();
-    ctx.par.rows(out.data_mut(), row_len, |r, row| {
+    rows(&ctx.par, out.data_mut(), row_len, |r, row| {
         let (ra, rb) = (a.row(r), b.row(r));
         for (x, o) in row.chunks_exact_mut(out_channels).enumerate() {
             let (sa, sb) = (&ra[x * ca..], &rb[x * cb..]);

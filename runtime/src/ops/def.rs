@@ -5,7 +5,7 @@ use alloc::sync::Arc;
 use crate::codec::Codec;
 use crate::exec::{ExecError, ExecErrorKind};
 use crate::field::{Field, Kind, Mesh, Shape, Value, ValueType};
-use crate::par::Par;
+use crate::par::{Cancelled, Par};
 
 /// Where an operator sits in the editor's add-node menu.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -340,4 +340,61 @@ impl<'a> Params<'a> {
         self.lanes = rest;
         (dims, taps, w)
     }
+}
+
+/// [`Par::rows`], through one shared copy of the row loop when `fast` is off: the kernel is
+/// called through a `dyn` reference (one indirect call per row) instead of monomorphising the
+/// loop once per operator. The same rows run in the same order, so the same bits.
+#[inline]
+pub fn rows<F>(par: &Par<'_>, out: &mut [f32], row_len: usize, kernel: F) -> Result<(), Cancelled>
+where
+    F: Fn(usize, &mut [f32]) + Sync,
+{
+    #[cfg(feature = "fast")]
+    return par.rows(out, row_len, kernel);
+    #[cfg(not(feature = "fast"))]
+    shared_rows(par, out, row_len, &kernel)
+}
+
+/// [`Par::blocks`], shared like [`rows`].
+#[inline]
+pub fn blocks<F>(
+    par: &Par<'_>,
+    out: &mut [f32],
+    row_len: usize,
+    block_rows: usize,
+    kernel: F,
+) -> Result<(), Cancelled>
+where
+    F: Fn(usize, &mut [f32]) + Sync,
+{
+    #[cfg(feature = "fast")]
+    return par.blocks(out, row_len, block_rows, kernel);
+    #[cfg(not(feature = "fast"))]
+    shared_blocks(par, out, row_len, block_rows, &kernel)
+}
+
+/// The one row loop of a build without `fast`.
+#[cfg(not(feature = "fast"))]
+#[inline(never)]
+fn shared_rows(
+    par: &Par<'_>,
+    out: &mut [f32],
+    row_len: usize,
+    kernel: &(dyn Fn(usize, &mut [f32]) + Sync),
+) -> Result<(), Cancelled> {
+    par.rows(out, row_len, kernel)
+}
+
+/// The one block loop of a build without `fast`.
+#[cfg(not(feature = "fast"))]
+#[inline(never)]
+fn shared_blocks(
+    par: &Par<'_>,
+    out: &mut [f32],
+    row_len: usize,
+    block_rows: usize,
+    kernel: &(dyn Fn(usize, &mut [f32]) + Sync),
+) -> Result<(), Cancelled> {
+    par.blocks(out, row_len, block_rows, kernel)
 }

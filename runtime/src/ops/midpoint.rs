@@ -49,7 +49,7 @@ use crate::field::{Field, Shape};
 use crate::par::Par;
 use crate::rng::{hash3, mix32, unit_f32};
 
-use super::def::oom;
+use super::def::{oom, rows};
 
 /// The midpoint tree of one axis: each sample's depth, its interval ends (`lo`, `hi`, with `n`
 /// wrapped to 0) and their weights, and its position in the tile in `2^-24` units.
@@ -125,7 +125,7 @@ fn level_seed(seed: u32, level: u8) -> u32 {
 
 /// The multilinear average of the parents of sample `(x, y, z)`; `new[a]` says whether axis `a`
 /// is at the sample's level. Nested with x innermost (see the module docs).
-#[inline(always)]
+#[cfg_attr(feature = "fast", inline(always))]
 fn parents_average(
     v: &[f32],
     t: &[Tree; 3],
@@ -235,7 +235,7 @@ pub fn midpoint_field(
         });
     let span = hi - lo;
     let row_len = field.shape().row_len();
-    par.rows(field.data_mut(), row_len, |_, row| {
+    rows(&par, field.data_mut(), row_len, |_, row| {
         for v in row.iter_mut() {
             let t = if span > 0.0 { (*v - lo) / span } else { 0.5 };
             *v = 0.5 + (t - 0.5) * range;

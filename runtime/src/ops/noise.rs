@@ -12,7 +12,7 @@ use crate::exec::ExecError;
 use crate::field::{Value, ValueType};
 use crate::rng::{mix32, unit_f32};
 
-use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError};
+use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError, rows};
 use super::midpoint::midpoint_field;
 use super::perlin::PerlinParams;
 #[cfg(feature = "fast")]
@@ -51,7 +51,7 @@ pub fn run_white(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let (h, row_len) = (shape.height().max(1) as usize, shape.row_len());
     // hash3(seed, x, y, z) = mix32(x + mix32(y + mix32(z + mix32(seed)))), hoisted per row.
     let ms = mix32(seed);
-    ctx.par.rows(out.data_mut(), row_len, |r, row| {
+    rows(&ctx.par, out.data_mut(), row_len, |r, row| {
         let (y, z) = ((r % h) as u32, (r / h) as u32);
         let hyz = mix32(y.wrapping_add(mix32(z.wrapping_add(ms))));
         for (x, v) in row.iter_mut().enumerate() {
@@ -81,7 +81,7 @@ pub fn run_perlin(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
         let shape = ctx.out.shape;
         let (w, h) = (shape.width() as usize, shape.height() as usize);
         let mut field = ctx.alloc_out_for_overwrite()?;
-        ctx.par.rows(field.data_mut(), w, |r, row| {
+        rows(&ctx.par, field.data_mut(), w, |r, row| {
             for (x, v) in row.iter_mut().enumerate() {
                 *v = super::perlin_reference(
                     shape,

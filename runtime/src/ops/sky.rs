@@ -25,7 +25,7 @@ use crate::exec::ExecError;
 use crate::field::{Field, Value, ValueType};
 use crate::par::{Cancelled, Par};
 
-use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError};
+use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError, rows};
 use cube::{azimuth_elevation, dot, texel_direction};
 
 pub fn infer_sky(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
@@ -67,13 +67,24 @@ pub trait SkyElement: Sync {
 /// `a·c + (1 − a)·cp`, alpha `a + (1 − a)·a_p`; texels where `a = 0` are left untouched. Rows are
 /// independent, so any thread count gives the same bits. A field that is not RGBA is left as is.
 pub fn paint(cube: &mut Field, par: &Par<'_>, element: &impl SkyElement) -> Result<(), Cancelled> {
+    // Without `fast`, one loop for every element, calling it through a `dyn` reference.
+    #[cfg(not(feature = "fast"))]
+    let element: &dyn SkyElement = element;
+    paint_with(cube, par, element)
+}
+
+fn paint_with<E: SkyElement + ?Sized>(
+    cube: &mut Field,
+    par: &Par<'_>,
+    element: &E,
+) -> Result<(), Cancelled> {
     let shape = cube.shape();
     let n = shape.width();
     if shape.channels != 4 || n == 0 {
         return Ok(());
     }
     let row_len = shape.row_len();
-    par.rows(cube.data_mut(), row_len, |r, row| {
+    rows(par, cube.data_mut(), row_len, |r, row| {
         let (face, y) = (r / n as usize, (r % n as usize) as u32);
         for (x, px) in row.chunks_exact_mut(4).enumerate() {
             let [cr, cg, cb, a] = element.colour(texel_direction(face, x as u32, y, n));

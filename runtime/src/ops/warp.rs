@@ -20,7 +20,7 @@ use core::f32::consts::TAU;
 use crate::exec::ExecError;
 use crate::field::{Field, Value, ValueType};
 
-use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError, oom};
+use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError, oom, rows};
 use super::filter::SLOPE_UNIT;
 
 pub fn infer_warp(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
@@ -157,7 +157,7 @@ pub fn run_warp(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let reach = radius * shape.width() as f32;
     let flat = shape.dims == 1;
     let mut out = ctx.alloc_out()?;
-    ctx.par.rows(out.data_mut(), shape.row_len(), |row, o| {
+    rows(&ctx.par, out.data_mut(), shape.row_len(), |row, o| {
         let (y, z) = (row % h, row / h);
         let s = Sampler::new(src, z);
         for (x, o) in o.chunks_exact_mut(ch).enumerate() {
@@ -199,7 +199,7 @@ pub fn run_displace(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let reach = strength * shape.width() as f32;
     let flat = shape.dims == 1;
     let mut out = ctx.alloc_out()?;
-    ctx.par.rows(out.data_mut(), shape.row_len(), |row, o| {
+    rows(&ctx.par, out.data_mut(), shape.row_len(), |row, o| {
         let (y, z) = (row % h, row / h);
         let s = Sampler::new(src, z);
         let m = map.row(row);
@@ -248,7 +248,7 @@ pub fn run_normal_map(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     } else {
         let mut g = Field::try_new(shape.with_channels(1)).map_err(|_| oom())?;
         let ch = usize::from(shape.channels);
-        ctx.par.rows(g.data_mut(), w, |row, o| {
+        rows(&ctx.par, g.data_mut(), w, |row, o| {
             for (x, o) in o.iter_mut().enumerate() {
                 *o = src.grey_at((row * w + x) * ch);
             }
@@ -257,7 +257,7 @@ pub fn run_normal_map(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     };
     let heights = owned.as_ref().unwrap_or(src);
     let mut out = ctx.alloc_out()?;
-    ctx.par.rows(out.data_mut(), w * 3, |row, o| {
+    rows(&ctx.par, out.data_mut(), w * 3, |row, o| {
         let (y, z) = (row % h, row / h);
         let line = |y: usize| heights.row(y % h + z * h);
         let (up, mid, down) = (line(y + h - 1), line(y), line(y + 1));

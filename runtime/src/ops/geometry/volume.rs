@@ -28,6 +28,7 @@ use alloc::vec::Vec;
 
 use crate::exec::ExecError;
 use crate::field::Field;
+use crate::ops::def::rows;
 use crate::par::Par;
 use crate::rng::{hash3, unit_f32};
 
@@ -37,12 +38,23 @@ fn per_sample(
     par: &Par<'_>,
     f: impl Fn(f32, [usize; 3]) -> f32 + Sync,
 ) -> Result<(), ExecError> {
+    // Without `fast`, one loop for every operator, calling `f` through a `dyn` reference.
+    #[cfg(not(feature = "fast"))]
+    let f: &(dyn Fn(f32, [usize; 3]) -> f32 + Sync) = &f;
+    per_sample_with(field, par, f)
+}
+
+fn per_sample_with(
+    field: &mut Field,
+    par: &Par<'_>,
+    f: impl Fn(f32, [usize; 3]) -> f32 + Sync,
+) -> Result<(), ExecError> {
     let s = field.shape();
     let h = s.height() as usize;
     let ch = usize::from(s.channels);
     let colour = if ch == 4 { 3 } else { ch };
     let row_len = s.row_len();
-    par.rows(field.data_mut(), row_len, |r, row| {
+    rows(par, field.data_mut(), row_len, |r, row| {
         let (y, z) = (r % h, r / h);
         for (x, sample) in row.chunks_exact_mut(ch).enumerate() {
             for v in &mut sample[..colour] {
@@ -210,7 +222,7 @@ pub fn tunnel(
     let sign = if carve { -1.0 } else { 1.0 };
     let inv_r = 1.0 / radius;
     let row_len = s.row_len();
-    par.rows(field.data_mut(), row_len, |r, row| {
+    rows(par, field.data_mut(), row_len, |r, row| {
         let (y, z) = (r % h, r / h);
         let (v, wz) = (y as f32 / hf, z as f32 / df);
         // The row's profile, a chunk of samples at a time in a stack buffer.

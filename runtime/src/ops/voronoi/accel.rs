@@ -37,7 +37,7 @@ use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 
 use crate::exec::ExecError;
 use crate::field::{Field, Shape};
-use crate::ops::def::oom;
+use crate::ops::def::{blocks, oom, rows};
 use crate::par::Par;
 
 use super::buckets::{Buckets, bucket_count, bucket_extent, buffer};
@@ -429,23 +429,29 @@ pub(super) fn field(
     let failed = AtomicBool::new(false);
     let max_bits = AtomicU32::new(0);
     let w = shape.width() as usize;
-    par.blocks(field.data_mut(), w, block_rows(shape), |first_row, out| {
-        let region = grid.block_region(first_row, out.len() / w);
-        let result = Search::new(&grid, &buckets, points.len())
-            .and_then(|mut s| s.block(region, out, first_row));
-        match result {
-            // Values are ≥ +0, whose bit patterns order like the numbers.
-            Ok(m) => {
-                max_bits.fetch_max(max(m, 0.0).to_bits(), Ordering::Relaxed);
+    blocks(
+        &par,
+        field.data_mut(),
+        w,
+        block_rows(shape),
+        |first_row, out| {
+            let region = grid.block_region(first_row, out.len() / w);
+            let result = Search::new(&grid, &buckets, points.len())
+                .and_then(|mut s| s.block(region, out, first_row));
+            match result {
+                // Values are ≥ +0, whose bit patterns order like the numbers.
+                Ok(m) => {
+                    max_bits.fetch_max(max(m, 0.0).to_bits(), Ordering::Relaxed);
+                }
+                Err(Oom) => failed.store(true, Ordering::Relaxed),
             }
-            Err(Oom) => failed.store(true, Ordering::Relaxed),
-        }
-    })?;
+        },
+    )?;
     if failed.load(Ordering::Relaxed) {
         return Err(oom());
     }
     let max_value = f32::from_bits(max_bits.load(Ordering::Relaxed));
-    par.rows(field.data_mut(), w, |_, row| {
+    rows(&par, field.data_mut(), w, |_, row| {
         for v in row {
             *v = normalise(*v, max_value);
         }
