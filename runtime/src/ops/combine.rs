@@ -121,6 +121,16 @@ fn per_colour_channel(
     ctx: &mut OpCtx<'_>,
     f: impl Fn(f32) -> f32 + Sync,
 ) -> Result<Value, ExecError> {
+    // Without `fast`, one copy of the loops for every operator, calling `f` through `dyn`.
+    #[cfg(not(feature = "fast"))]
+    let f: &(dyn Fn(f32) -> f32 + Sync) = &f;
+    per_colour_channel_with(ctx, f)
+}
+
+fn per_colour_channel_with(
+    ctx: &mut OpCtx<'_>,
+    f: impl Fn(f32) -> f32 + Sync,
+) -> Result<Value, ExecError> {
     let mut out = ctx.take_field(0)?;
     let shape = out.shape();
     let row_len = shape.row_len();
@@ -415,6 +425,16 @@ fn per_sample_2(
 
 /// [`per_sample_2`] that also passes the sample's index (for a third input read by the caller).
 fn per_sample_3(
+    ctx: &mut OpCtx<'_>,
+    f: impl Fn(&[f32], usize, &[f32], usize, usize, &mut [f32]) + Sync,
+) -> Result<Value, ExecError> {
+    // Without `fast`, one copy of the loops for blend and mix, calling `f` through `dyn`.
+    #[cfg(not(feature = "fast"))]
+    let f: &(dyn Fn(&[f32], usize, &[f32], usize, usize, &mut [f32]) + Sync) = &f;
+    per_sample_3_with(ctx, f)
+}
+
+fn per_sample_3_with(
     ctx: &mut OpCtx<'_>,
     f: impl Fn(&[f32], usize, &[f32], usize, usize, &mut [f32]) + Sync,
 ) -> Result<Value, ExecError> {

@@ -221,15 +221,17 @@ pub(super) fn eval(k: &[f32; 4], u: f32, fu: f32) -> f32 {
 
 /// The field's value at sample `(x, y, z)` of `shape` (coordinates past `shape.dims` are ignored),
 /// computed from scratch: the plain reference the fast path must match bit for bit.
+///
+/// One evaluator serves every dimension count: it always runs the 3D cell formula, with the
+/// unused axes at cell 0 and fraction 0, so their fade weight is exactly 0 and every term they
+/// add is `x + 0·(…) = x`. Only the gradient set depends on the dimension count. The terms it
+/// adds can differ from a dedicated 1D or 2D formula only in the sign of a zero, which the sum
+/// starting at 0.5 erases, so the result is the same bits (tested against the fast row kernel,
+/// which has one formula per dimension count); in an intro build it is one copy of the code
+/// instead of three.
 pub fn perlin_reference(shape: Shape, params: &PerlinParams, x: u32, y: u32, z: u32) -> f32 {
-    match shape.dims {
-        1 => reference::<1>(shape, params, [x, 0, 0]),
-        2 => reference::<2>(shape, params, [x, y, 0]),
-        _ => reference::<3>(shape, params, [x, y, z]),
-    }
-}
-
-fn reference<const D: usize>(shape: Shape, params: &PerlinParams, pos: [u32; 3]) -> f32 {
+    let dims = usize::from(shape.dims.clamp(1, 3));
+    let pos = [x, y, z];
     let (weight, count) = octave_weights(params);
     let mut acc = 0.5f32;
     for o in 0..count {
@@ -237,22 +239,26 @@ fn reference<const D: usize>(shape: Shape, params: &PerlinParams, pos: [u32; 3])
         let s = octave_seed(params.seed, o as u32);
         let mut cells = [[0u32; 2]; 3];
         let mut frac = [0.0f32; 3];
-        for axis in 0..D {
+        for axis in 0..dims {
             let (i, i1, u) = axis_pos(pos[axis], p, shape.size[axis]);
             cells[axis] = [i, i1];
             frac[axis] = u;
         }
         let mut g = [[0.0f32; 3]; 8];
-        for (corner, g) in g.iter_mut().enumerate().take(1 << D) {
+        for (corner, g) in g.iter_mut().enumerate() {
             let h = hash3(
                 s,
                 cells[0][corner & 1],
                 cells[1][corner >> 1 & 1],
                 cells[2][corner >> 2 & 1],
             );
-            *g = gradient::<D>(h);
+            *g = match dims {
+                1 => gradient::<1>(h),
+                2 => gradient::<2>(h),
+                _ => gradient::<3>(h),
+            };
         }
-        let k = cell_coeffs::<D>(&g, &RowPos::new(frac[1], frac[2]), weight[o]);
+        let k = cell_coeffs::<3>(&g, &RowPos::new(frac[1], frac[2]), weight[o]);
         acc += eval(&k, frac[0], fade(frac[0]));
     }
     acc.clamp(0.0, 1.0)
