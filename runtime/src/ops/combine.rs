@@ -134,6 +134,20 @@ fn per_colour_channel_with(
     let mut out = ctx.take_field(0)?;
     let shape = out.shape();
     let row_len = shape.row_len();
+    // Without `fast`, one loop over the colour channels of any channel count.
+    #[cfg(not(feature = "fast"))]
+    {
+        let ch = usize::from(shape.channels);
+        let colour = if ch == 4 { 3 } else { ch };
+        rows(&ctx.par, out.data_mut(), row_len, |_, row| {
+            for s in row.chunks_exact_mut(ch) {
+                for v in &mut s[..colour] {
+                    *v = f(*v);
+                }
+            }
+        })?;
+    }
+    #[cfg(feature = "fast")]
     if shape.channels == 4 {
         rows(&ctx.par, out.data_mut(), row_len, |_, row| {
             for s in row.chunks_exact_mut(4) {
@@ -243,6 +257,19 @@ fn binary(
         let mut out = ctx.take_field(0)?;
         let b = ctx.field(1);
         let row_len = out.shape().row_len();
+        // Without `fast`, one loop over the colour channels of any channel count.
+        #[cfg(not(feature = "fast"))]
+        {
+            let colour = if ca == 4 { 3 } else { ca };
+            rows(&ctx.par, out.data_mut(), row_len, |r, row| {
+                for (o, s) in row.chunks_exact_mut(ca).zip(b.row(r).chunks_exact(ca)) {
+                    for c in 0..colour {
+                        o[c] = f(o[c], s[c]);
+                    }
+                }
+            })?;
+        }
+        #[cfg(feature = "fast")]
         if ca == 4 {
             rows(&ctx.par, out.data_mut(), row_len, |r, row| {
                 for (o, s) in row.chunks_exact_mut(4).zip(b.row(r).chunks_exact(4)) {
