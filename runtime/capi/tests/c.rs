@@ -30,7 +30,7 @@ fn the_example_intro_writes_grotto_runs_pixels() {
     let dir = scratch("intro");
     // Rock's first output is RGBA, seaside's a grey height map, cells' an RGB texture.
     for sample in ["rock", "seaside_height", "cells"] {
-        intro_matches_grotto_run(sample, &staticlib(), &dir);
+        intro_matches_grotto_run(sample, staticlib(), &dir);
     }
 }
 
@@ -57,6 +57,7 @@ fn misuse_from_c_returns_errors_and_never_crashes() {
     let mut build = cc();
     let asan = asan_available();
     if asan {
+        eprintln!("misuse.c runs under AddressSanitizer and LeakSanitizer");
         build.args(["-fsanitize=address", "-fno-omit-frame-pointer"]);
     } else {
         eprintln!("cc has no AddressSanitizer here: the misuse test runs without it");
@@ -76,6 +77,7 @@ fn misuse_from_c_returns_errors_and_never_crashes() {
             .env("ASAN_OPTIONS", "detect_leaks=1:abort_on_error=0"),
     );
     let report = String::from_utf8(out.stdout).unwrap();
+    eprintln!("{}", report.trim());
     assert!(report.contains(", 0 failed"), "{report}");
     let checked: u64 = report
         .split_whitespace()

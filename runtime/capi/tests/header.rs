@@ -7,11 +7,17 @@
 
 mod common;
 
+// The library is a staticlib and a cdylib only (an rlib beside them would turn LTO off for the
+// static library), so the test compiles the very same type definitions itself.
+#[path = "../src/types.rs"]
+#[allow(dead_code, reason = "only the layouts and constants are checked")]
+mod types;
+
 use std::collections::BTreeMap;
 use std::process::Command;
 
 use common::*;
-use grotto_capi::*;
+use types::*;
 
 /// `/* … */` comments and newlines out, runs of whitespace as one space.
 fn c_code(text: &str) -> String {

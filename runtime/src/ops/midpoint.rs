@@ -125,7 +125,7 @@ fn level_seed(seed: u32, level: u8) -> u32 {
 
 /// The multilinear average of the parents of sample `(x, y, z)`; `new[a]` says whether axis `a`
 /// is at the sample's level. Nested with x innermost (see the module docs).
-#[cfg_attr(feature = "fast", inline(always))]
+#[inline(always)]
 fn parents_average(
     v: &[f32],
     t: &[Tree; 3],

@@ -27,12 +27,24 @@ pub fn profile_dir() -> PathBuf {
     exe.parent().unwrap().parent().unwrap().to_path_buf()
 }
 
-/// The static library cargo built for these tests (the library's crate types include
-/// `staticlib`, so `cargo test` builds it next to the rlib).
-pub fn staticlib() -> PathBuf {
-    let lib = profile_dir().join("libgrotto_capi.a");
-    assert!(lib.exists(), "{} is missing", lib.display());
-    lib
+/// The static library with every operator, built once per test process by the same cargo
+/// that runs the tests (`cargo test` does not build a library's `staticlib` output itself).
+pub fn staticlib() -> &'static Path {
+    static LIB: OnceLock<PathBuf> = OnceLock::new();
+    LIB.get_or_init(|| {
+        check(Command::new(env!("CARGO")).current_dir(root()).args([
+            "build",
+            "--quiet",
+            "-p",
+            "grotto-capi",
+            "--lib",
+            "--profile",
+            "test",
+        ]));
+        let lib = profile_dir().join("libgrotto_capi.a");
+        assert!(lib.exists(), "{} is missing", lib.display());
+        lib
+    })
 }
 
 /// A fresh scratch folder under cargo's temporary folder.
