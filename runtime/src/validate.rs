@@ -76,6 +76,11 @@ pub struct ValidateError {
 pub enum ValidateErrorKind {
     /// The bytes did not decode.
     Decode(crate::bytecode::DecodeErrorKind),
+    /// The operator with this opcode is not compiled into this runtime (its cargo feature
+    /// `op-<name>` was off when the runtime was built; `grotto features` lists a program's).
+    NotCompiled {
+        opcode: u8,
+    },
     ProgramTooLong {
         len: u32,
         limit: u32,
@@ -171,6 +176,21 @@ impl core::fmt::Display for ValidateError {
                 expected,
                 found,
             } => write!(f, "input {input} must be {expected:?}, found {found:?}"),
+            K::NotCompiled { opcode } => {
+                let name = ops::by_opcode(opcode).map_or("", |d| d.name);
+                if name.is_empty() {
+                    write!(
+                        f,
+                        "operator {opcode:#04x} is not compiled into this runtime"
+                    )
+                } else {
+                    write!(
+                        f,
+                        "operator {name} ({opcode:#04x}) is not compiled into this runtime \
+                         (cargo feature op-{name})"
+                    )
+                }
+            }
             K::Type(t) => write!(f, "{t:?}"),
             K::SlotOutOfRange { slot, limit } => {
                 write!(f, "slot {slot} out of range (limit {limit})")
@@ -325,14 +345,19 @@ impl Program {
                             crate::bytecode::DecodeErrorKind::UnknownOpcode(op),
                         )));
                     };
+                    if !ops::compiled(def.opcode) {
+                        return Err(fail(K::NotCompiled { opcode: def.opcode }));
+                    }
                     // Which declared inputs are on the stack, in order (the last one on top).
                     let (here, wanted) = def.present_inputs(present);
                     let mut inputs: [Option<ValueType>; 8] = [None; 8];
                     if stack.len() < wanted {
                         return Err(fail(K::StackUnderflow));
                     }
-                    let mut popped = stack.split_off(stack.len() - wanted).into_iter();
-                    let mut consumed = Vec::with_capacity(wanted);
+                    // The inputs are the top `wanted` values; they leave the stack once the
+                    // output is accounted for.
+                    let base = stack.len() - wanted;
+                    let mut popped = stack[base..].iter();
                     for (i, input) in def.inputs.iter().enumerate() {
                         if here[i] {
                             let Some(v) = popped.next() else {
@@ -346,7 +371,6 @@ impl Program {
                                 }));
                             }
                             inputs[i] = Some(v.ty);
-                            consumed.push(v);
                         }
                     }
                     if def.sized {
@@ -393,12 +417,14 @@ impl Program {
                     }
                     refs.push((1, out_bytes));
                     live += out_bytes;
-                    if ty.kind.is_scene_part() {
-                        // A scene part keeps its inputs (meshes, textures): they stay live as
-                        // long as it does, and are released with it.
-                        holds.keep(refs.len() - 1, consumed.iter().map(|v| v.id));
-                    } else {
-                        for v in consumed {
+                    let holder = refs.len() - 1;
+                    let scene_part = ty.kind.is_scene_part();
+                    for v in stack.drain(base..) {
+                        if scene_part {
+                            // A scene part keeps its inputs (meshes, textures): they stay live
+                            // as long as it does, and are released with it.
+                            holds.keep(holder, core::iter::once(v.id));
+                        } else {
                             release(&mut refs, &mut holds, &mut live, v.id);
                         }
                     }
