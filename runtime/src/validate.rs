@@ -52,6 +52,19 @@ impl Default for Limits {
     }
 }
 
+impl Limits {
+    /// Larger limits for batch work (offline renders), asked for explicitly: fuel 2^38 (the
+    /// worst program, a 1 MiB chain of the cheapest operator, then runs about 16 minutes on one
+    /// core) and 4 GiB of memory. Everything else is as [`Limits::default`].
+    pub fn batch() -> Self {
+        Limits {
+            max_bytes: 4 << 30,
+            max_fuel: 1 << 38,
+            ..Limits::default()
+        }
+    }
+}
+
 /// Why a decoded program may not run, and at which instruction.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ValidateError {
