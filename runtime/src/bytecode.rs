@@ -107,8 +107,13 @@ pub enum DecodeErrorKind {
 
 impl core::fmt::Display for DecodeError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(f, "byte {}: ", self.offset)?;
-        match self.kind {
+        write!(f, "byte {}: {}", self.offset, self.kind)
+    }
+}
+
+impl core::fmt::Display for DecodeErrorKind {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match *self {
             DecodeErrorKind::BadMagic => write!(f, "not Grotto bytecode (no GRT magic)"),
             DecodeErrorKind::UnsupportedVersion(v) => {
                 write!(f, "bytecode version {v}, this runtime reads {VERSION}")
@@ -118,10 +123,32 @@ impl core::fmt::Display for DecodeError {
             DecodeErrorKind::BadPresence(b) => {
                 write!(f, "presence byte {b:#04x} names inputs the operator lacks")
             }
-            DecodeErrorKind::BadParam { param, error } => write!(f, "parameter {param}: {error:?}"),
-            DecodeErrorKind::BadSize(e) => write!(f, "bad size: {e:?}"),
+            DecodeErrorKind::BadParam { param, error } => write!(
+                f,
+                "the instruction's {} parameter: {error}",
+                Ordinal(u32::from(param) + 1)
+            ),
+            DecodeErrorKind::BadSize(e) => write!(f, "a size instruction: {e}"),
             DecodeErrorKind::TooLong => write!(f, "program longer than 4 GiB"),
         }
+    }
+}
+
+/// `n` as an English ordinal (1st, 2nd, 3rd, 4th, 11th, 21st), for messages.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Ordinal(pub u32);
+
+impl core::fmt::Display for Ordinal {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let n = self.0;
+        let suffix = match (n % 10, n % 100) {
+            (_, 11..=13) => "th",
+            (1, _) => "st",
+            (2, _) => "nd",
+            (3, _) => "rd",
+            _ => "th",
+        };
+        write!(f, "{n}{suffix}")
     }
 }
 

@@ -68,6 +68,25 @@ pub enum CodecError {
     BadKernel,
 }
 
+impl core::fmt::Display for CodecError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            CodecError::Truncated => "the bytes end inside it",
+            CodecError::OutOfRange => "a value outside its range",
+            CodecError::BadVarint => {
+                "a malformed number (a varint longer than 5 bytes or above 4294967295)"
+            }
+            CodecError::NotFinite => "a number that is infinite or not a number",
+            CodecError::BadGradient => {
+                "a gradient with no stops, more than 16, or stop positions that decrease"
+            }
+            CodecError::BadKernel => {
+                "a kernel with an even number of taps, more than 7, or dimensions other than 1 to 3"
+            }
+        })
+    }
+}
+
 /// A cursor over bytecode bytes that never reads past the end.
 #[derive(Clone, Debug)]
 pub struct Reader<'a> {

@@ -39,13 +39,17 @@ pub enum ExecErrorKind {
 
 impl core::fmt::Display for ExecError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self.kind {
-            ExecErrorKind::OutOfMemory => write!(f, "byte {}: out of memory", self.offset),
-            ExecErrorKind::Cancelled => write!(f, "byte {}: cancelled", self.offset),
-            ExecErrorKind::TooManyTriangles => {
-                write!(f, "byte {}: mesh exceeds the triangle limit", self.offset)
-            }
-        }
+        write!(f, "byte {}: {}", self.offset, self.kind)
+    }
+}
+
+impl core::fmt::Display for ExecErrorKind {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            ExecErrorKind::OutOfMemory => "out of memory (the allocator refused a buffer)",
+            ExecErrorKind::Cancelled => "cancelled",
+            ExecErrorKind::TooManyTriangles => "the mesh exceeds the triangle limit",
+        })
     }
 }
 

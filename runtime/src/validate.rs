@@ -150,54 +150,143 @@ pub enum ValidateErrorKind {
 
 impl core::fmt::Display for ValidateError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "byte {}: {}", self.offset, self.kind)
+    }
+}
+
+/// What went wrong, without where (the graph compiler names the node instead of the byte).
+impl core::fmt::Display for ValidateErrorKind {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        use crate::bytecode::Ordinal;
         use ValidateErrorKind as K;
-        if let K::Decode(kind) = self.kind {
-            // The decode error names the byte itself.
-            return DecodeError {
-                offset: self.offset,
-                kind,
-            }
-            .fmt(f);
-        }
-        write!(f, "byte {}: ", self.offset)?;
-        match self.kind {
-            K::Decode(_) => Ok(()),
+        match *self {
+            K::Decode(kind) => kind.fmt(f),
             K::ProgramTooLong { len, limit } => {
                 write!(f, "program of {len} bytes exceeds the limit of {limit}")
             }
-            K::StackUnderflow => write!(f, "stack underflow"),
-            K::StackOverflow { limit } => write!(f, "stack deeper than {limit}"),
+            K::StackUnderflow => write!(f, "an instruction takes more values than the stack holds"),
+            K::StackOverflow { limit } => write!(f, "more than {limit} values on the stack"),
             K::WrongKind {
                 input,
                 expected,
                 found,
-            } => write!(f, "input {input} must be {expected:?}, found {found:?}"),
-            K::Type(t) => write!(f, "{t:?}"),
+            } => write!(
+                f,
+                "the {} input must be {}, but it is {}",
+                Ordinal(u32::from(input) + 1),
+                KindText(expected),
+                KindText(found)
+            ),
+            K::Type(t) => type_error_text(t, f),
             K::SlotOutOfRange { slot, limit } => {
-                write!(f, "slot {slot} out of range (limit {limit})")
+                write!(f, "slot {slot} is out of range (slots 0 to {})", limit.saturating_sub(1))
             }
             K::SlotInUse { slot } => write!(f, "store into slot {slot}, which is in use"),
             K::SlotEmpty { slot } => write!(f, "slot {slot} is empty"),
-            K::BadSize { axis, size, limit } => {
-                write!(f, "size {size} on axis {axis} outside 1..={limit}")
-            }
-            K::DeadSize => write!(f, "size instruction that no generator uses"),
-            K::Overflow => write!(f, "size computation overflows"),
-            K::TooManyBytes { needed, limit } => {
-                write!(f, "needs {needed} bytes of memory, limit {limit}")
-            }
-            K::OutOfFuel { needed, limit } => write!(f, "needs {needed} fuel, limit {limit}"),
+            K::BadSize { axis, size, limit } => write!(
+                f,
+                "size {size} along {} is outside 1 to {limit}",
+                ["x", "y", "z"].get(usize::from(axis)).copied().unwrap_or("an axis")
+            ),
+            K::DeadSize => write!(f, "a size instruction that no generator uses"),
+            K::Overflow => write!(f, "a size computation overflows"),
+            K::TooManyBytes { needed, limit } => write!(
+                f,
+                "needs {} of memory at its peak, over the limit of {}",
+                Bytes(needed),
+                Bytes(limit)
+            ),
+            K::OutOfFuel { needed, limit } => write!(
+                f,
+                "needs {needed} units of work (fuel), over the limit of {limit}"
+            ),
             K::TooManyOutputs { limit } => write!(f, "more than {limit} outputs"),
-            K::TooManyTriangles { bound, limit } => {
-                write!(f, "mesh bound {bound} triangles exceeds the limit {limit}")
-            }
+            K::TooManyTriangles { bound, limit } => write!(
+                f,
+                "a mesh bound of {bound} triangles exceeds the limit of {limit}"
+            ),
             K::OutputCount { declared, found } => write!(
                 f,
-                "header declares {declared} outputs, program emits {found}"
+                "the header declares {declared} outputs, the program emits {found}"
             ),
             K::LeftOnStack { count } => write!(f, "{count} values left on the stack at the end"),
             K::SlotLeftFull { slot } => write!(f, "slot {slot} still full at the end"),
         }
+    }
+}
+
+/// A kind of value as people say it.
+struct KindText(Kind);
+
+impl core::fmt::Display for KindText {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self.0 {
+            Kind::Field => "a field",
+            Kind::Cube => "a cube map",
+            Kind::Mesh => "a mesh",
+        })
+    }
+}
+
+/// A byte count: exact below 1 MiB, else in MiB with the exact count.
+struct Bytes(u64);
+
+impl core::fmt::Display for Bytes {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        if self.0 < 1 << 20 {
+            write!(f, "{} bytes", self.0)
+        } else {
+            write!(f, "{} MiB ({} bytes)", self.0.div_ceil(1 << 20), self.0)
+        }
+    }
+}
+
+/// An operator's refusal in words (`TypeError` lives with the operator list; its text here).
+fn type_error_text(t: TypeError, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+    use crate::bytecode::Ordinal;
+    let input = |i: u8| Ordinal(u32::from(i) + 1);
+    match t {
+        TypeError::NoSize => write!(f, "a generator runs before any size instruction"),
+        TypeError::MissingInput { input: i } => write!(f, "the {} input is missing", input(i)),
+        TypeError::GridMismatch { input: i } => write!(
+            f,
+            "the {} input's size differs from the first input's",
+            input(i)
+        ),
+        TypeError::ChannelMismatch { input: i } => write!(
+            f,
+            "the {} input's channel count cannot be combined with the others'",
+            input(i)
+        ),
+        TypeError::Dims {
+            input: i,
+            allowed,
+            found,
+        } => {
+            if i == 255 {
+                write!(f, "the size is {found}D, but this operator takes ")?;
+            } else {
+                write!(f, "the {} input is {found}D, but this operator takes ", input(i))?;
+            }
+            let dims: [u8; 3] = [1, 2, 3];
+            let mut first = true;
+            for d in dims.iter().filter(|d| allowed & (1 << (*d - 1)) != 0) {
+                if !first {
+                    f.write_str(" or ")?;
+                }
+                write!(f, "{d}D")?;
+                first = false;
+            }
+            if first {
+                f.write_str("no fields")?;
+            }
+            Ok(())
+        }
+        TypeError::NotSquare => write!(f, "a cube map needs a square size"),
+        TypeError::KernelDims { kernel, input: d } => {
+            write!(f, "the kernel is {kernel}D, but its input is {d}D")
+        }
+        TypeError::Overflow => write!(f, "a size computation overflows"),
     }
 }
 
