@@ -296,6 +296,16 @@ fn a_100000_node_chain_compiles_and_its_cycle_is_found_without_recursion() {
     });
     let c = compile(&g).unwrap();
     assert_eq!(c.spans.len(), 100_000 + 3);
+    // The size map is linear: each byte is coded once and each span finishes the coder once
+    // (packing every prefix again took over a minute here), and it still adds up to lzma-rs's
+    // size of the whole program.
+    let (map, work) = size_map_counted(&c);
+    assert_eq!(work.bytes_coded, c.bytes.len() as u64);
+    assert_eq!(work.sizes_taken, c.spans.len() as u64 + 2);
+    assert_eq!(map.total_packed, sizemap::packed_len(&c.bytes));
+    let packed: i64 = map.nodes.values().map(|b| b.packed).sum();
+    let header = sizemap::packed_len(&c.bytes[..c.header_len as usize]);
+    assert_eq!(packed + i64::from(header), i64::from(map.total_packed));
     // Close the loop: constant has no input, so make the first invert read the last.
     let second = NodeId(first.0 + 1);
     g.connect(last, second, 0);
@@ -334,6 +344,38 @@ fn size_map_adds_up() {
     for id in ids {
         assert!(m.nodes.contains_key(&id), "{id} has no size entry");
     }
+    assert_eq!(m.nodes, packed_by_prefixes(&c), "the streaming map is the definition's");
+}
+
+/// The size map by its definition: lzma-rs packs every prefix, each span is charged the growth.
+fn packed_by_prefixes(c: &Compiled) -> std::collections::BTreeMap<NodeId, NodeBytes> {
+    let mut map = std::collections::BTreeMap::<NodeId, NodeBytes>::new();
+    let mut before = i64::from(sizemap::packed_len(&c.bytes[..c.header_len as usize]));
+    for s in &c.spans {
+        let after = i64::from(sizemap::packed_len(&c.bytes[..s.end as usize]));
+        let e = map.entry(s.node).or_default();
+        e.raw += s.end - s.start;
+        e.packed += after - before;
+        before = after;
+    }
+    map
+}
+
+#[test]
+fn every_samples_size_map_is_the_definitions() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../samples");
+    let mut n = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "json") {
+            continue;
+        }
+        let g = project::load(&path).unwrap().graph;
+        let c = compile(&g).unwrap();
+        assert_eq!(size_map(&c).nodes, packed_by_prefixes(&c), "{}", path.display());
+        n += 1;
+    }
+    assert!(n >= 10, "{n} samples");
 }
 
 mod random_graphs {
