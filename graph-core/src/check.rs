@@ -22,7 +22,9 @@ pub enum GraphError {
     #[error("node {node} is on a cycle")]
     Cycle { node: NodeId },
     #[error(
-        "node {node}: input \"{input}\" takes a {expected:?}, but node {from} gives a {found:?}"
+        "node {node}: input \"{input}\" takes {}, but node {from} gives {}",
+        kind_text(*expected),
+        kind_text(*found)
     )]
     TypeMismatch {
         node: NodeId,
@@ -33,11 +35,28 @@ pub enum GraphError {
     },
     #[error("node {node}: input \"{input}\" is not connected")]
     MissingInput { node: NodeId, input: String },
-    #[error("node {node}: a link into input {input}, which the operator does not have")]
+    #[error(
+        "node {node}: a link into its {} input, which its operator does not have",
+        crate::project::ordinal(usize::from(*input) + 1)
+    )]
     NoSuchInput { node: NodeId, input: u8 },
     #[error("node {node}: a link from node {from}, which does not exist")]
     DanglingLink { node: NodeId, from: NodeId },
-    #[error("node {node}: parameter \"{param}\" = {value} is outside {min}..={max}")]
+    #[error(
+        "node {node}: input \"{input}\" has two links, from node {first} and from node {second}; an input takes one"
+    )]
+    TwoLinks {
+        node: NodeId,
+        input: String,
+        first: NodeId,
+        second: NodeId,
+    },
+    #[error(
+        "node {node}: parameter \"{param}\" = {} is outside {} to {}",
+        number_text(*value),
+        number_text(*min),
+        number_text(*max)
+    )]
     OutOfRange {
         node: NodeId,
         param: String,
@@ -49,6 +68,35 @@ pub enum GraphError {
     NotFinite { node: NodeId, param: String },
     #[error("node {node}: parameter \"{param}\" has the wrong kind of value for its type")]
     BadValue { node: NodeId, param: String },
+    #[error(
+        "node {node}: parameter \"{param}\" = {} must be a whole number (it picks one of its choices)",
+        number_text(*value)
+    )]
+    NotWhole {
+        node: NodeId,
+        param: String,
+        value: f32,
+    },
+    #[error(
+        "node {node}: parameter \"{param}\" has {count} gradient stops; a gradient takes 1 to {}",
+        grotto_runtime::codec::MAX_GRADIENT_STOPS
+    )]
+    StopCount {
+        node: NodeId,
+        param: String,
+        count: usize,
+    },
+    #[error(
+        "node {node}: parameter \"{param}\" is a kernel of {dims} dimensions, {taps} taps and {weights} weights; a kernel has 1 to 3 dimensions, an odd number of taps up to {}, and taps to the power of dimensions weights",
+        grotto_runtime::codec::MAX_KERNEL_TAPS
+    )]
+    BadKernel {
+        node: NodeId,
+        param: String,
+        dims: u8,
+        taps: u8,
+        weights: usize,
+    },
     #[error("output \"{name}\" names node {node}, which does not exist")]
     MissingOutputNode { name: String, node: NodeId },
     #[error("the graph has no outputs")]
@@ -56,9 +104,33 @@ pub enum GraphError {
     #[error("node {node}: more than 256 values shared at once")]
     TooManyShared { node: NodeId },
     /// The runtime's validator refused the compiled program (sizes that do not match, a volume
-    /// operator given a 2D field, a size above the limits, ...).
-    #[error("node {node}: {message}")]
-    Runtime { node: NodeId, message: String },
+    /// operator given a 2D field, a size above the limits, ...); its byte offset is mapped to the
+    /// node, so the message gives only what went wrong.
+    #[error("node {node}: {}", source.kind)]
+    Runtime {
+        node: NodeId,
+        #[source]
+        source: grotto_runtime::ValidateError,
+    },
+}
+
+/// A kind of value as people say it.
+pub fn kind_text(kind: Kind) -> &'static str {
+    match kind {
+        Kind::Field => "a field",
+        Kind::Cube => "a cube map",
+        Kind::Mesh => "a mesh",
+    }
+}
+
+/// A number as a file would hold it: whole numbers in full (2^31 as 2147483648, not the
+/// `f32`'s shortest form 2147483600), others as the shortest decimal that reads back the same.
+pub fn number_text(v: f32) -> String {
+    if v.is_finite() && v.fract() == 0.0 && v.abs() < 1e16 {
+        format!("{}", f64::from(v))
+    } else {
+        format!("{v}")
+    }
 }
 
 impl GraphError {
@@ -66,17 +138,12 @@ impl GraphError {
     /// (its operator, and its name if it has one), for the command line and the editor.
     pub fn describe(&self, graph: &Graph) -> String {
         let message = self.to_string();
-        let Some(id) = self.node() else {
-            return message;
-        };
-        let Some(node) = graph.nodes.get(&id) else {
-            return message;
-        };
-        let what = match &node.name {
-            Some(name) => format!("node {id} ({} \"{name}\")", node.op),
-            None => format!("node {id} ({})", node.op),
-        };
-        message.replacen(&format!("node {id}"), &what, 1)
+        match self.node() {
+            Some(id) if graph.nodes.contains_key(&id) => {
+                message.replacen(&format!("node {id}"), &graph.node_label(id), 1)
+            }
+            _ => message,
+        }
     }
 
     /// The node the error is about, if any.
@@ -89,9 +156,13 @@ impl GraphError {
             | E::MissingInput { node, .. }
             | E::NoSuchInput { node, .. }
             | E::DanglingLink { node, .. }
+            | E::TwoLinks { node, .. }
             | E::OutOfRange { node, .. }
             | E::NotFinite { node, .. }
             | E::BadValue { node, .. }
+            | E::NotWhole { node, .. }
+            | E::StopCount { node, .. }
+            | E::BadKernel { node, .. }
             | E::MissingOutputNode { node, .. }
             | E::TooManyShared { node }
             | E::Runtime { node, .. } => Some(*node),
@@ -162,7 +233,23 @@ pub fn check_node(graph: &Graph, id: NodeId, errors: &mut Vec<GraphError>) {
         input: 0,
         from: NodeId(0),
     };
+    let mut previous: Option<&crate::model::Link> = None;
     for l in graph.links.range(lo..).take_while(|l| l.to == id) {
+        if let Some(p) = previous.replace(l)
+            && p.input == l.input
+        {
+            let input = info
+                .inputs
+                .get(usize::from(l.input))
+                .map_or_else(|| l.input.to_string(), |pin| pin.name.to_string());
+            errors.push(GraphError::TwoLinks {
+                node: id,
+                input,
+                first: p.from,
+                second: l.from,
+            });
+            continue;
+        }
         let Some(pin) = info.inputs.get(usize::from(l.input)) else {
             errors.push(GraphError::NoSuchInput {
                 node: id,
@@ -222,12 +309,20 @@ pub fn check_node(graph: &Graph, id: NodeId, errors: &mut Vec<GraphError>) {
                 });
             }
             ParamValue::Num(v) if matches!(p.def.codec, Codec::Enum(_)) && v.fract() != 0.0 => {
-                errors.push(GraphError::BadValue { node: id, param });
+                errors.push(GraphError::NotWhole {
+                    node: id,
+                    param,
+                    value: *v,
+                });
             }
             ParamValue::Stops(s)
                 if s.is_empty() || s.len() > grotto_runtime::codec::MAX_GRADIENT_STOPS =>
             {
-                errors.push(GraphError::BadValue { node: id, param });
+                errors.push(GraphError::StopCount {
+                    node: id,
+                    param,
+                    count: s.len(),
+                });
             }
             ParamValue::Kernel {
                 dims,
@@ -238,7 +333,13 @@ pub fn check_node(graph: &Graph, id: NodeId, errors: &mut Vec<GraphError>) {
                 || *taps > grotto_runtime::codec::MAX_KERNEL_TAPS
                 || weights.len() != usize::from(*taps).pow(u32::from(*dims)) =>
             {
-                errors.push(GraphError::BadValue { node: id, param });
+                errors.push(GraphError::BadKernel {
+                    node: id,
+                    param,
+                    dims: *dims,
+                    taps: *taps,
+                    weights: weights.len(),
+                });
             }
             ParamValue::Kernel { weights, .. } if weights.iter().any(|w| out_of_range(*w)) => {
                 let value = weights

@@ -230,10 +230,7 @@ pub fn compile_with(graph: &Graph, options: &CompileOptions) -> Result<Compiled,
             .find(|s| s.start <= err.offset && err.offset < s.end)
             .or(spans.last())
             .map_or(NodeId(0), |s| s.node);
-        GraphError::Runtime {
-            node,
-            message: err.kind_message(),
-        }
+        GraphError::Runtime { node, source: err }
     })?;
     Ok(Compiled {
         bytes,
@@ -241,19 +238,6 @@ pub fn compile_with(graph: &Graph, options: &CompileOptions) -> Result<Compiled,
         header_len,
         program,
     })
-}
-
-/// The runtime's message without its byte offset (the node is named instead).
-trait KindMessage {
-    fn kind_message(&self) -> String;
-}
-
-impl KindMessage for grotto_runtime::ValidateError {
-    fn kind_message(&self) -> String {
-        let full = self.to_string();
-        full.split_once(": ")
-            .map_or(full.clone(), |(_, rest)| rest.to_string())
-    }
 }
 
 /// Nodes reachable from `roots`, each after its inputs; refuses a cycle among them.

@@ -16,7 +16,7 @@ use crate::value::ParamValue;
 pub enum DecompileError {
     /// The runtime refused the bytes (the message names the byte offset).
     #[error("{0}")]
-    Invalid(String),
+    Invalid(#[source] grotto_runtime::ValidateError),
 }
 
 /// The graph a program encodes. Validates first, so only programs the runtime would run are
@@ -33,7 +33,7 @@ pub fn decompile(bytes: &[u8]) -> Result<Graph, DecompileError> {
             ..Limits::default()
         },
     )
-    .map_err(|e| DecompileError::Invalid(e.to_string()))?;
+    .map_err(DecompileError::Invalid)?;
     let p = validated.program();
     let mut g = Graph::new();
     let mut stack: Vec<NodeId> = Vec::new();

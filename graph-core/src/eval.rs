@@ -67,8 +67,17 @@ pub enum EvalError {
     Graph(#[from] GraphError),
     #[error("evaluation was cancelled")]
     Cancelled,
-    #[error("node {node}: {message}")]
-    Runtime { node: NodeId, message: String },
+    /// The runtime stopped (out of memory, a mesh over the triangle limit); the byte offset is
+    /// mapped to the node.
+    #[error("node {node}: {}", source.kind)]
+    Runtime {
+        node: NodeId,
+        #[source]
+        source: grotto_runtime::ExecError,
+    },
+    /// The program ran but produced no value (a bug: the compiler emits one output).
+    #[error("node {node}: the evaluation produced no value")]
+    NoOutput { node: NodeId },
 }
 
 struct Entry {
@@ -180,7 +189,7 @@ impl Evaluator {
                 grotto_runtime::ExecErrorKind::Cancelled => EvalError::Cancelled,
                 _ => EvalError::Runtime {
                     node: compiled.node_at(e.offset).unwrap_or(node),
-                    message: e.to_string(),
+                    source: e,
                 },
             })?;
         let timings = std::mem::take(&mut observer.timings);
@@ -188,10 +197,7 @@ impl Evaluator {
             .into_iter()
             .next()
             .map(Arc::new)
-            .ok_or(EvalError::Runtime {
-                node,
-                message: "no output".into(),
-            })?;
+            .ok_or(EvalError::NoOutput { node })?;
         let mut seconds: Vec<(NodeId, f64)> = Vec::new();
         for (index, s) in timings {
             let id = op_node(&compiled, index).unwrap_or(node);

@@ -280,6 +280,18 @@ impl Graph {
         Some((node, links, outputs))
     }
 
+    /// A node as messages name it: `node #6 (gradient "albedo")` — its operator, and its name
+    /// if it has one; `node #6` alone if there is no such node.
+    pub fn node_label(&self, id: NodeId) -> String {
+        match self.nodes.get(&id) {
+            Some(Node {
+                op, name: Some(n), ..
+            }) => format!("node {id} ({op} \"{n}\")"),
+            Some(node) => format!("node {id} ({})", node.op),
+            None => format!("node {id}"),
+        }
+    }
+
     /// The size a generator node runs at.
     pub fn size_of(&self, id: NodeId) -> Size {
         self.nodes

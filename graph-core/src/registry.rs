@@ -25,6 +25,19 @@ pub enum Widget {
     Kernel,
 }
 
+/// An operator category as people say it (and the command line's class names).
+pub fn category_name(category: Category) -> &'static str {
+    match category {
+        Category::Generator => "generator",
+        Category::Filter => "filter",
+        Category::Warp => "warp",
+        Category::Color => "color",
+        Category::Combine => "combine",
+        Category::Sky => "sky",
+        Category::Geometry => "geometry",
+    }
+}
+
 /// One parameter as the editor sees it.
 #[derive(Clone, Debug)]
 pub struct ParamInfo {

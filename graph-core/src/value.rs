@@ -32,7 +32,72 @@ pub enum ParamValue {
         weights: Vec<f32>,
     },
     /// A value this build cannot interpret, kept verbatim from the file.
-    Raw(Json),
+    Raw(RawJson),
+}
+
+/// A JSON value kept as its compact text: what a file held where this build understood nothing.
+/// Text, not a `serde_json::Value` tree, which takes up to 40 times the text's size.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RawJson(Box<str>);
+
+impl RawJson {
+    /// The value of valid JSON text, kept without its whitespace; `None` if it is not JSON.
+    pub fn from_text(text: &str) -> Option<RawJson> {
+        serde_json::from_str::<serde::de::IgnoredAny>(text).ok()?;
+        Some(RawJson(compact(text).into()))
+    }
+
+    pub fn from_value(value: &Json) -> RawJson {
+        RawJson(value.to_string().into())
+    }
+
+    /// The compact JSON text.
+    pub fn text(&self) -> &str {
+        &self.0
+    }
+
+    pub fn to_value(&self) -> Json {
+        serde_json::from_str(&self.0).unwrap_or(Json::Null)
+    }
+}
+
+/// Valid JSON text without the whitespace between its tokens (strings are kept as they are).
+fn compact(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let (mut in_string, mut escaped) = (false, false);
+    for c in text.chars() {
+        if in_string {
+            out.push(c);
+            if escaped {
+                escaped = false;
+            } else if c == '\\' {
+                escaped = true;
+            } else if c == '"' {
+                in_string = false;
+            }
+        } else if c == '"' {
+            in_string = true;
+            out.push(c);
+        } else if !c.is_whitespace() {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// A gradient stop as files write it.
+#[derive(serde::Deserialize)]
+struct StopText {
+    at: f64,
+    color: String,
+}
+
+/// A kernel as files write it.
+#[derive(serde::Deserialize)]
+struct KernelText {
+    dims: u8,
+    taps: u8,
+    weights: Vec<f32>,
 }
 
 impl From<f32> for ParamValue {
@@ -180,45 +245,49 @@ impl ParamValue {
                 taps,
                 weights,
             } => json!({"dims": dims, "taps": taps, "weights": weights}),
-            ParamValue::Raw(j) => j.clone(),
+            ParamValue::Raw(j) => j.to_value(),
         }
     }
 
     /// Reads the file form for parameter `def`; a value of the wrong shape is kept raw.
     pub fn from_json(def: Option<&ParamDef>, j: &Json) -> ParamValue {
+        Self::from_json_text(def, &j.to_string()).unwrap_or(ParamValue::Raw(RawJson::from_value(j)))
+    }
+
+    /// Reads the file form for parameter `def` from its JSON text, typed, with no JSON tree in
+    /// between; a value of the wrong shape is kept raw. `None` if the text is not JSON.
+    pub fn from_json_text(def: Option<&ParamDef>, text: &str) -> Option<ParamValue> {
         let parsed = def.and_then(|def| match def.codec {
-            Codec::Rgba8 => j.as_str().and_then(parse_hex).map(ParamValue::Rgba),
-            Codec::Gradient => j
-                .as_array()
-                .and_then(|a| {
-                    a.iter()
-                        .map(|s| {
-                            Some(Stop {
-                                at: s.get("at")?.as_f64()? as f32,
-                                color: parse_hex(s.get("color")?.as_str()?)?,
-                            })
-                        })
-                        .collect::<Option<Vec<_>>>()
+            Codec::Rgba8 => serde_json::from_str::<String>(text)
+                .ok()
+                .and_then(|s| parse_hex(&s))
+                .map(ParamValue::Rgba),
+            Codec::Gradient => serde_json::from_str::<Vec<StopText>>(text)
+                .ok()?
+                .into_iter()
+                .map(|s| {
+                    Some(Stop {
+                        at: s.at as f32,
+                        color: parse_hex(&s.color)?,
+                    })
                 })
+                .collect::<Option<Vec<_>>>()
                 .map(ParamValue::Stops),
-            Codec::Kernel => (|| {
-                let dims = u8::try_from(j.get("dims")?.as_u64()?).ok()?;
-                let taps = u8::try_from(j.get("taps")?.as_u64()?).ok()?;
-                let weights = j
-                    .get("weights")?
-                    .as_array()?
-                    .iter()
-                    .map(|w| w.as_f64().map(|w| w as f32))
-                    .collect::<Option<Vec<_>>>()?;
-                Some(ParamValue::Kernel {
-                    dims,
-                    taps,
-                    weights,
-                })
-            })(),
-            _ => j.as_f64().map(|v| ParamValue::Num(v as f32)),
+            Codec::Kernel => serde_json::from_str::<KernelText>(text).ok().map(|k| {
+                ParamValue::Kernel {
+                    dims: k.dims,
+                    taps: k.taps,
+                    weights: k.weights,
+                }
+            }),
+            _ => serde_json::from_str::<f64>(text)
+                .ok()
+                .map(|v| ParamValue::Num(v as f32)),
         });
-        parsed.unwrap_or_else(|| ParamValue::Raw(j.clone()))
+        match parsed {
+            Some(v) => Some(v),
+            None => RawJson::from_text(text).map(ParamValue::Raw),
+        }
     }
 }
 
@@ -292,7 +361,11 @@ mod tests {
     fn wrong_shapes_in_files_are_kept_raw() {
         let perlin = ops::by_name("perlin").unwrap();
         let v = ParamValue::from_json(Some(&perlin.params[1]), &json!("four"));
-        assert_eq!(v, ParamValue::Raw(json!("four")));
+        assert_eq!(v, ParamValue::Raw(RawJson::from_value(&json!("four"))));
+        let raw = RawJson::from_text("[ 1, {\"a b\" : \"c \\\" d\"} ]").unwrap();
+        assert_eq!(raw.text(), "[1,{\"a b\":\"c \\\" d\"}]");
+        assert_eq!(raw.to_value(), json!([1, {"a b": "c \" d"}]));
+        assert_eq!(RawJson::from_text("[1,"), None);
         assert_eq!(v.to_json(), json!("four"));
     }
 }

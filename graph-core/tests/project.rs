@@ -170,6 +170,113 @@ fn bad_files_give_clear_errors_with_positions() {
     ));
 }
 
+/// Every way a file can be wrong gives one message naming where, in words: a position for what
+/// the reader meets, the link and its nodes for links that do not fit the nodes.
+#[test]
+fn each_kind_of_bad_file_has_its_message() {
+    let good = project::to_string(&sample());
+    let err = |text: &str| project::from_str(text, "f.json").unwrap_err().to_string();
+    let cases: Vec<(String, &[&str])> = vec![
+        ("".into(), &["f.json: the file is empty"]),
+        ("  \n ".into(), &["the file is empty"]),
+        ("[1, 2]".into(), &["not a Grotto project"]),
+        ("{\"format\": 3}".into(), &["not a Grotto project"]),
+        (
+            good.replace("\"version\": 1", "\"version\": 1.0"),
+            &["\"version\" must be a whole number such as 1, not 1.0"],
+        ),
+        (
+            good.replace("\"version\": 1", "\"version\": \"1\""),
+            &["\"version\" must be a whole number"],
+        ),
+        (
+            good.replace("\"version\": 1,", ""),
+            &["no \"version\""],
+        ),
+        (good.replace("\"version\": 1", "\"version\": 0"), &["version 0 does not exist"]),
+        (good.replace("\"id\": 2", "\"id\": 0"), &["f.json:", "node id 0 is not from 1"]),
+        (good.replace("\"id\": 2", "\"id\": 2.5"), &["node id 2.5 is not a whole number"]),
+        (good.replace("\"id\": 2", "\"id\": 1"), &["node id #1 appears twice"]),
+        (
+            good.replace("\"op\": \"voronoi\",", ""),
+            &["f.json:", "a node without \"op\""],
+        ),
+        (
+            good.replacen("\"pos\": [", "\"pos\": [1, ", 1),
+            &["\"pos\" as [x, y]"],
+        ),
+        (
+            good.replacen("\"size\": [", "\"size\": [0, ", 1),
+            &["\"size\" as 1 to 3 whole numbers"],
+        ),
+        (good.replacen("\"nodes\": [", "\"nodes\": [[1, \"x\"], ", 1), &["expected a node"]),
+        (good.replace("\"nodes\"", "\"knots\""), &["no \"nodes\" list"]),
+    ];
+    for (text, needles) in &cases {
+        let e = err(text);
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(e.starts_with("f.json"), "{e}");
+        for n in *needles {
+            assert!(e.contains(n), "{e:?} lacks {n:?}");
+        }
+        assert!(!e.contains("column 0") && !e.contains(":0:"), "{e}");
+    }
+}
+
+#[test]
+fn links_must_fit_the_nodes() {
+    let doc = |links: &str| {
+        format!(
+            "{{\"format\": \"grotto-project\", \"version\": 1, \"nodes\": [{{\"id\": 1, \"op\": \"perlin\"}}, {{\"id\": 2, \"op\": \"voronoi\"}}, {{\"id\": 3, \"op\": \"invert\"}}], \"links\": [{links}]}}"
+        )
+    };
+    let err = |links: &str| project::from_str(&doc(links), "l.json").unwrap_err().to_string();
+    let e = err("{\"from\": 1, \"to\": 3, \"input\": \"in\"}, {\"from\": 2, \"to\": 3, \"input\": \"in\"}");
+    assert_eq!(
+        e,
+        "l.json: the 2nd link goes into node #3's input \"in\", which already has a link from node #1 (the 1st link); an input takes one link"
+    );
+    let e = err("{\"from\": 99, \"to\": 3, \"input\": \"in\"}");
+    assert_eq!(
+        e,
+        "l.json: the 1st link comes from node #99, which does not exist (into node #3, input \"in\")"
+    );
+    let e = err("{\"from\": 1, \"to\": 99, \"input\": \"in\"}");
+    assert_eq!(
+        e,
+        "l.json: the 1st link goes into node #99, which does not exist (from node #1, input \"in\")"
+    );
+    // A pin the operator does not have is dropped with a warning (a newer build may add pins).
+    let loaded = project::from_str(&doc("{\"from\": 1, \"to\": 3, \"input\": \"colour\"}"), "l.json")
+        .unwrap();
+    assert!(loaded.graph.links.is_empty());
+    assert_eq!(
+        loaded.warnings,
+        [Warning::UnknownInput {
+            node: NodeId(3),
+            input: "colour".into()
+        }]
+    );
+    // Graphs built in code are checked too: two links into one input name both sources.
+    let mut g = project::from_str(&doc("{\"from\": 1, \"to\": 3, \"input\": \"in\"}"), "l.json")
+        .unwrap()
+        .graph;
+    g.links.insert(Link {
+        to: NodeId(3),
+        input: 0,
+        from: NodeId(2),
+    });
+    g.outputs.push(Output {
+        name: "o".into(),
+        node: NodeId(3),
+    });
+    let e = compile(&g).unwrap_err();
+    assert_eq!(
+        e.describe(&g),
+        "node #3 (invert): input \"in\" has two links, from node #1 and from node #2; an input takes one"
+    );
+}
+
 /// A graph with a cycle is kept: it saves and loads, it just does not compile.
 #[test]
 fn cyclic_graphs_save_and_load() {
@@ -263,6 +370,12 @@ fn kill_during_save_leaves_the_old_or_the_new_file() {
         );
         project::from_str(&text, "killed").unwrap();
     }
-    // Leftover temporary files are the only trace a kill may leave; the project itself is whole.
+    // A kill leaves a temporary file behind; the next save reclaims those of dead processes.
+    project::save(&a, &path).unwrap();
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, ["project.json"], "stale temporary files are removed");
     let _ = std::fs::remove_dir_all(&dir);
 }
