@@ -228,7 +228,7 @@ impl core::fmt::Display for KindText {
     }
 }
 
-/// A byte count: exact below 1 MiB, else in MiB with the exact count.
+/// A byte count: exact below 1 MiB, else in MiB to a tenth, with the exact count.
 struct Bytes(u64);
 
 impl core::fmt::Display for Bytes {
@@ -236,7 +236,8 @@ impl core::fmt::Display for Bytes {
         if self.0 < 1 << 20 {
             write!(f, "{} bytes", self.0)
         } else {
-            write!(f, "{} MiB ({} bytes)", self.0.div_ceil(1 << 20), self.0)
+            let mib = self.0 as f64 / f64::from(1u32 << 20);
+            write!(f, "{mib:.1} MiB ({} bytes)", self.0)
         }
     }
 }
