@@ -22,7 +22,7 @@ use json::validation::USize64;
 use grotto_runtime::field::Mesh;
 
 use crate::texture::{Image, encode_png};
-use crate::{ExportError, write_atomic};
+use crate::{EncodeError, ExportError, write_atomic};
 
 /// An optional material: PBR metallic-roughness with an optional base-colour texture.
 #[derive(Clone, Debug, PartialEq)]
@@ -172,7 +172,7 @@ pub fn document(
     mesh: &Mesh,
     material: Option<&Material>,
     bin_uri: Option<String>,
-) -> Result<Document, String> {
+) -> Result<Document, EncodeError> {
     use json::accessor::{ComponentType, Type};
     let mut root = json::Root {
         asset: json::Asset {
@@ -188,7 +188,7 @@ pub fn document(
         && mesh.normals.len() == vertices
         && mesh.indices.iter().all(|&i| (i as usize) < vertices);
     if !mesh.indices.is_empty() && !usable {
-        return Err("the mesh is malformed (normals or indices do not match its vertices)".into());
+        return Err(EncodeError::MalformedMesh);
     }
     let mut node = json::Node::default();
     if usable {
@@ -328,8 +328,8 @@ pub fn document(
 }
 
 /// The `.glb` bytes of a document built without a buffer URI.
-pub fn glb_bytes(doc: &Document) -> Result<Vec<u8>, String> {
-    let mut json = json::serialize::to_vec(&doc.root).map_err(|e| e.to_string())?;
+pub fn glb_bytes(doc: &Document) -> Result<Vec<u8>, EncodeError> {
+    let mut json = json::serialize::to_vec(&doc.root).map_err(EncodeError::Json)?;
     pad4(&mut json, b' ');
     let bin_chunk = if doc.buffer.is_empty() {
         0
@@ -337,7 +337,9 @@ pub fn glb_bytes(doc: &Document) -> Result<Vec<u8>, String> {
         8 + doc.buffer.len()
     };
     let total = 12 + 8 + json.len() + bin_chunk;
-    let total = u32::try_from(total).map_err(|_| "the mesh exceeds the 4 GiB limit of .glb")?;
+    let total = u32::try_from(total).map_err(|_| EncodeError::TooLargeForGlb {
+        bytes: total as u64,
+    })?;
     let mut out = Vec::with_capacity(total as usize);
     out.extend_from_slice(b"glTF");
     out.extend_from_slice(&2u32.to_le_bytes());
@@ -353,10 +355,10 @@ pub fn glb_bytes(doc: &Document) -> Result<Vec<u8>, String> {
     Ok(out)
 }
 
-fn encode(path: &Path) -> impl Fn(String) -> ExportError + '_ {
-    move |message| ExportError::Encode {
+fn encode(path: &Path) -> impl Fn(EncodeError) -> ExportError + '_ {
+    move |source| ExportError::Encode {
         path: path.to_path_buf(),
-        message,
+        source,
     }
 }
 
@@ -403,7 +405,7 @@ pub fn export_mesh(
             let doc =
                 document(mesh, material, Some(uri_escape(&bin_name))).map_err(encode(&path))?;
             let text = json::serialize::to_string_pretty(&doc.root)
-                .map_err(|e| encode(&path)(e.to_string()))?;
+                .map_err(|e| encode(&path)(EncodeError::Json(e)))?;
             let mut written = Vec::new();
             if !doc.buffer.is_empty() {
                 write_atomic(&bin, &doc.buffer)?;

@@ -1,17 +1,81 @@
 //! The program for intros: the bytecode file itself, a C header and a Rust snippet, so an intro
 //! in C, C++ or Rust can embed the program and hand it to the runtime at start-up.
+//!
+//! Names become identifiers that compile everywhere and are nobody else's: letters, digits and
+//! `_`, starting with a letter (C reserves every file-scope name that starts with `_`, and all
+//! names starting with `__` or `_` and a capital), and never a C keyword (C89 to C23, plus the
+//! C++ keywords, since headers are included from C++ too). A name given on purpose ([`check`]) is
+//! refused if it is not one; a name taken from a file ([`identifier`]) is made one.
 
-/// A C identifier made of `name`: letters, digits and `_`, not starting with a digit, never
-/// empty. Other characters become `_`.
+/// Keywords of C (C89 to C23) and C++ (to C++23): an identifier may not be one of them.
+const KEYWORDS: &[&str] = &[
+    "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break",
+    "case", "catch", "char", "char16_t", "char32_t", "char8_t", "class", "co_await", "co_return",
+    "co_yield", "compl", "concept", "const", "const_cast", "consteval", "constexpr", "constinit",
+    "continue", "decltype", "default", "delete", "do", "double", "dynamic_cast", "else", "enum",
+    "explicit", "export", "extern", "false", "float", "for", "friend", "goto", "if", "inline",
+    "int", "long", "mutable", "namespace", "new", "noexcept", "not", "not_eq", "nullptr",
+    "operator", "or", "or_eq", "private", "protected", "public", "register", "reinterpret_cast",
+    "requires", "restrict", "return", "short", "signed", "sizeof", "static", "static_assert",
+    "static_cast", "struct", "switch", "template", "this", "thread_local", "throw", "true", "try",
+    "typedef", "typeid", "typename", "typeof", "typeof_unqual", "union", "unsigned", "using",
+    "virtual", "void", "volatile", "wchar_t", "while", "xor", "xor_eq",
+];
+
+/// Why a name given for the array cannot be used.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum NameError {
+    #[error("the name is empty")]
+    Empty,
+    #[error("\"{name}\" has '{ch}', but a C identifier has only letters, digits and _")]
+    Character { name: String, ch: char },
+    #[error("\"{name}\" must start with a letter (C reserves names starting with _ or a digit is not one)")]
+    Start { name: String },
+    #[error("\"{name}\" is a C or C++ keyword")]
+    Keyword { name: String },
+}
+
+/// Whether `name` may be used as it is: an ASCII letter, then letters, digits and `_`, and not a
+/// keyword (in any case: the Rust snippet and the C defines use it upper-cased).
+pub fn check(name: &str) -> Result<(), NameError> {
+    let Some(first) = name.chars().next() else {
+        return Err(NameError::Empty);
+    };
+    if let Some(ch) = name
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || *c == '_'))
+    {
+        return Err(NameError::Character {
+            name: name.into(),
+            ch,
+        });
+    }
+    if !first.is_ascii_alphabetic() {
+        return Err(NameError::Start { name: name.into() });
+    }
+    let lower = name.to_ascii_lowercase();
+    if KEYWORDS.contains(&lower.as_str()) {
+        return Err(NameError::Keyword { name: name.into() });
+    }
+    Ok(())
+}
+
+/// An identifier made of `name` that [`check`] accepts: other characters become `_`, and a name
+/// that does not start with a letter, or is a keyword, gets `grotto_` in front (`3d` →
+/// `grotto_3d`, `int` → `grotto_int`, `` → `grotto_program`). A valid name is kept as it is.
 pub fn identifier(name: &str) -> String {
-    let mut id: String = name
+    let id: String = name
         .chars()
         .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
         .collect();
-    if id.is_empty() || id.starts_with(|c: char| c.is_ascii_digit()) {
-        id.insert(0, '_');
+    if id.is_empty() {
+        return "grotto_program".into();
     }
-    id
+    if check(&id).is_ok() {
+        id
+    } else {
+        format!("grotto_{}", id.trim_start_matches('_'))
+    }
 }
 
 fn byte_rows(bytes: &[u8], per_row: usize, hex: impl Fn(u8) -> String) -> String {
@@ -63,18 +127,38 @@ mod tests {
     use super::*;
 
     #[test]
-    fn identifiers_are_valid_c() {
+    fn identifiers_are_valid_unreserved_c() {
         assert_eq!(identifier("rock"), "rock");
         assert_eq!(identifier("grass-moss v2"), "grass_moss_v2");
-        assert_eq!(identifier("3d"), "_3d");
-        assert_eq!(identifier(""), "_");
-        assert_eq!(identifier("été"), "_t_");
+        assert_eq!(identifier("3d"), "grotto_3d");
+        assert_eq!(identifier(""), "grotto_program");
+        assert_eq!(identifier("été"), "grotto_t_");
+        assert_eq!(identifier("int"), "grotto_int");
+        assert_eq!(identifier("Static"), "grotto_Static");
+        assert_eq!(identifier("__x"), "grotto_x");
+        assert_eq!(identifier("_Bool"), "grotto_Bool");
+        for name in ["rock", "3d", "", "int", "__init", "a b", "été", "class", "_"] {
+            let id = identifier(name);
+            assert_eq!(check(&id), Ok(()), "{name:?} → {id:?}");
+            assert_eq!(identifier(&id), id, "a valid name is kept");
+        }
+    }
+
+    #[test]
+    fn given_names_are_refused_with_the_reason() {
+        assert_eq!(check(""), Err(NameError::Empty));
+        assert!(matches!(check("my prog"), Err(NameError::Character { ch: ' ', .. })));
+        assert!(matches!(check("_x"), Err(NameError::Start { .. })));
+        assert!(matches!(check("9lives"), Err(NameError::Start { .. })));
+        assert!(matches!(check("int"), Err(NameError::Keyword { .. })));
+        assert!(matches!(check("INT"), Err(NameError::Keyword { .. })));
+        assert!(check("rock_2").is_ok());
     }
 
     #[test]
     fn the_header_lists_every_byte_and_the_size() {
         let bytes: Vec<u8> = (0..=255).collect();
-        let h = c_header(&bytes, "my prog");
+        let h = c_header(&bytes, "my_prog");
         assert!(h.contains("#define MY_PROG_SIZE 256\n"));
         assert!(h.contains("static const unsigned char my_prog[MY_PROG_SIZE] = {"));
         let listed: Vec<u8> = h

@@ -9,6 +9,7 @@
 //! and the tests share them. The `grotto` command line lives in this crate too (`src/bin/grotto`).
 
 pub mod gltf;
+pub mod guard;
 pub mod intro;
 pub mod render;
 pub mod texture;
@@ -27,10 +28,17 @@ pub enum ExportError {
         path: PathBuf,
         source: std::io::Error,
     },
-    #[error("{}: {message}", path.display())]
-    Encode { path: PathBuf, message: String },
-    #[error("{}: {message}", path.display())]
-    Unsupported { path: PathBuf, message: String },
+    #[error("{}: {source}", path.display())]
+    Encode {
+        path: PathBuf,
+        #[source]
+        source: EncodeError,
+    },
+    #[error("{}: {reason}", path.display())]
+    Unsupported { path: PathBuf, reason: &'static str },
+    /// Writing the file would destroy something ([`guard::Guard`]).
+    #[error("{}: {reason}", path.display())]
+    Refused { path: PathBuf, reason: Refusal },
 }
 
 impl ExportError {
@@ -38,15 +46,41 @@ impl ExportError {
         match self {
             ExportError::Io { path, .. }
             | ExportError::Encode { path, .. }
-            | ExportError::Unsupported { path, .. } => path,
+            | ExportError::Unsupported { path, .. }
+            | ExportError::Refused { path, .. } => path,
         }
     }
 }
 
-/// Writes `bytes` to `path` atomically (graph-core's [`grotto_graph::project::write_atomic`]): a
-/// crash leaves either the old file or the new one.
+/// Why a value could not become the bytes of a file.
+#[derive(Debug, thiserror::Error)]
+pub enum EncodeError {
+    #[error("PNG encoding failed: {0}")]
+    Png(#[source] image::ImageError),
+    #[error("OpenEXR encoding failed: {0}")]
+    Exr(#[source] exr::error::Error),
+    #[error("glTF JSON could not be written: {0}")]
+    Json(#[source] serde_json::Error),
+    #[error("the mesh is malformed (normals or indices do not match its vertices)")]
+    MalformedMesh,
+    #[error("the mesh needs {bytes} bytes, more than the 4 GiB a .glb can hold")]
+    TooLargeForGlb { bytes: u64 },
+}
+
+/// Why [`guard::Guard`] refused to write a file.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum Refusal {
+    #[error("is the input file ({}); write the output somewhere else", input.display())]
+    IsInput { input: PathBuf },
+    #[error("is a Grotto project; it is not replaced unless --force is given")]
+    IsProject,
+}
+
+/// Writes `bytes` to `path` atomically (graph-core's [`grotto_graph::write_atomic`]): a crash
+/// leaves either the old file or the new one, links are followed, modes kept, temporary files
+/// never left behind.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
-    grotto_graph::project::write_atomic(path, bytes).map_err(|source| ExportError::Io {
+    grotto_graph::write_atomic(path, bytes).map_err(|source| ExportError::Io {
         path: path.to_path_buf(),
         source,
     })

@@ -4,12 +4,14 @@
 
 use std::path::{Path, PathBuf};
 
+use std::collections::BTreeSet;
+
 use grotto_graph::{Graph, Size};
-use grotto_runtime::Value;
+use grotto_runtime::{Value, ValueType};
 
 use crate::ExportError;
 use crate::gltf::{Container, Material, export_mesh};
-use crate::texture::{TextureOptions, export_texture};
+use crate::texture::{TextureOptions, export_texture, suffixes};
 
 /// How values become files.
 #[derive(Clone, Debug, PartialEq)]
@@ -63,23 +65,82 @@ pub fn file_stem(name: &str) -> String {
     }
 }
 
-/// Unique file stems for the graph's outputs, in order: the output names made safe, with
-/// `_2`, `_3`… appended to repeats.
-pub fn output_stems(graph: &Graph) -> Vec<String> {
-    let mut seen: Vec<String> = Vec::new();
-    graph
-        .outputs
+/// The files [`export_value`] writes for a value of type `ty` under `stem`, in order. For a mesh
+/// as `.gltf`, the `.bin` is listed even though a mesh without triangles needs none.
+pub fn planned_files(ty: &ValueType, stem: &Path, options: &ExportOptions) -> Vec<PathBuf> {
+    let with = |suffix: &str, ext: &str| {
+        let mut s = stem.as_os_str().to_os_string();
+        s.push(suffix);
+        s.push(".");
+        s.push(ext);
+        PathBuf::from(s)
+    };
+    match suffixes(ty, options.texture.cube, options.texture.volume) {
+        Some(list) => list
+            .iter()
+            .map(|s| with(s, options.texture.format.extension()))
+            .collect(),
+        None => match options.mesh {
+            Container::Binary => vec![with("", "glb")],
+            Container::Separate => vec![with("", "gltf"), with("", "bin")],
+        },
+    }
+}
+
+/// One output of a render, planned before anything is computed or written.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PlannedOutput {
+    /// The output's name in the graph.
+    pub name: String,
+    /// The file stem it is written under (its name made safe, and unique).
+    pub stem: String,
+    /// Every file it will write, in order.
+    pub files: Vec<PathBuf>,
+}
+
+impl PlannedOutput {
+    /// Whether the stem differs from the output's name made safe (a clash made it unique).
+    pub fn renamed(&self) -> bool {
+        self.stem != file_stem(&self.name)
+    }
+}
+
+/// Every file of every output, planned together so no two outputs write the same file: an
+/// output whose files would clash with an earlier output's gets `_2`, `_3`, … appended to its
+/// stem. That covers two outputs of one name and suffix clashes — a 3D output `caustics` writes
+/// `caustics_z005.png`, which an output named `caustics_z005` would overwrite. File names are
+/// compared ignoring case, as some file systems do.
+pub fn plan_outputs(
+    outputs: &[(String, ValueType)],
+    dir: &Path,
+    options: &ExportOptions,
+) -> Vec<PlannedOutput> {
+    let mut taken: BTreeSet<String> = BTreeSet::new();
+    let key = |p: &Path| {
+        p.file_name()
+            .map(|n| n.to_string_lossy().to_lowercase())
+            .unwrap_or_default()
+    };
+    outputs
         .iter()
-        .map(|o| {
-            let base = file_stem(&o.name);
+        .map(|(name, ty)| {
+            let base = file_stem(name);
             let mut stem = base.clone();
-            let mut n = 2;
-            while seen.iter().any(|s| s.eq_ignore_ascii_case(&stem)) {
+            let mut n = 2u64;
+            let files = loop {
+                let files = planned_files(ty, &dir.join(&stem), options);
+                if files.iter().all(|f| !taken.contains(&key(f))) {
+                    break files;
+                }
                 stem = format!("{base}_{n}");
                 n += 1;
+            };
+            taken.extend(files.iter().map(|f| key(f)));
+            PlannedOutput {
+                name: name.clone(),
+                stem,
+                files,
             }
-            seen.push(stem.clone());
-            stem
         })
         .collect()
 }
@@ -113,22 +174,128 @@ fn scale_size(s: Size, target: u32, largest: u32) -> Size {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use grotto_graph::{Node, Output};
+    use crate::texture::{CubeLayout, VolumeLayout};
+    use grotto_graph::Node;
+    use grotto_runtime::Shape;
+
+    fn planned(outputs: &[(&str, ValueType)], options: &ExportOptions) -> Vec<PlannedOutput> {
+        let list: Vec<(String, ValueType)> =
+            outputs.iter().map(|(n, t)| (n.to_string(), *t)).collect();
+        plan_outputs(&list, Path::new("out"), options)
+    }
+
+    fn file_names(plan: &[PlannedOutput]) -> Vec<String> {
+        plan.iter()
+            .flat_map(|p| &p.files)
+            .map(|f| f.file_name().unwrap().to_string_lossy().into_owned())
+            .collect()
+    }
 
     #[test]
     fn stems_are_safe_and_unique() {
         assert_eq!(file_stem("a/b:c"), "a_b_c");
         assert_eq!(file_stem(".."), "output");
         assert_eq!(file_stem("  "), "output");
-        let mut g = Graph::new();
-        let n = g.add(Node::new("perlin"));
-        for name in ["rock", "Rock", "rock", "x/y"] {
-            g.outputs.push(Output {
-                name: name.into(),
-                node: n,
-            });
+        let grey = ValueType::field(Shape::d2(4, 4, 1));
+        let plan = planned(
+            &[("rock", grey), ("Rock", grey), ("rock", grey), ("x/y", grey)],
+            &ExportOptions::default(),
+        );
+        let stems: Vec<&str> = plan.iter().map(|p| p.stem.as_str()).collect();
+        assert_eq!(stems, ["rock", "Rock_2", "rock_3", "x_y"]);
+        assert_eq!(
+            plan.iter().map(PlannedOutput::renamed).collect::<Vec<_>>(),
+            [false, true, true, false]
+        );
+    }
+
+    #[test]
+    fn suffixed_files_never_clash_with_other_outputs() {
+        let volume = ValueType::field(Shape::new(3, [8, 8, 32], 1));
+        let grey = ValueType::field(Shape::d2(8, 8, 1));
+        let cube = ValueType::cube(8, 3);
+        let mesh = ValueType::mesh(1, 3);
+        let outputs = [
+            ("caustics", volume),
+            ("caustics_z005", grey),
+            ("sky", cube),
+            ("SKY_px", grey),
+            ("cave", mesh),
+            ("cave", grey),
+        ];
+        for mesh_container in [Container::Binary, Container::Separate] {
+            let options = ExportOptions {
+                mesh: mesh_container,
+                ..ExportOptions::default()
+            };
+            let plan = planned(&outputs, &options);
+            let names = file_names(&plan);
+            let mut lower: Vec<String> = names.iter().map(|n| n.to_lowercase()).collect();
+            lower.sort();
+            lower.dedup();
+            assert_eq!(lower.len(), names.len(), "no file planned twice: {names:?}");
+            assert_eq!(plan[0].files.len(), 32);
+            assert!(names.contains(&"caustics_z005.png".to_string()));
+            assert_eq!(plan[1].stem, "caustics_z005_2");
+            assert_eq!(plan[3].stem, "SKY_px_2");
+            // A mesh's .glb or .gltf does not clash with a texture's .png of the same stem.
+            assert_eq!(plan[5].stem, "cave");
         }
-        assert_eq!(output_stems(&g), ["rock", "Rock_2", "rock_3", "x_y"]);
+    }
+
+    #[test]
+    fn export_writes_exactly_the_planned_files() {
+        let dir = std::env::temp_dir().join(format!("grotto-plan-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let field = |dims: u8, size: [u32; 3], channels: u8| {
+            let shape = Shape::new(dims, size, channels);
+            let n = shape.values().unwrap() as usize;
+            grotto_runtime::Field::from_vec(shape, (0..n).map(|i| (i % 7) as f32 / 7.0).collect())
+                .unwrap()
+        };
+        let quad = grotto_runtime::field::Mesh {
+            positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            normals: vec![[0.0, 0.0, 1.0]; 3],
+            indices: vec![0, 1, 2],
+            ..Default::default()
+        };
+        let values = [
+            Value::Field(field(1, [16, 1, 1], 1)),
+            Value::Field(field(2, [4, 4, 1], 3)),
+            Value::Field(field(3, [4, 4, 12], 2)),
+            Value::Cube(field(3, [4, 4, 6], 4)),
+            Value::Mesh(quad),
+            Value::Mesh(Default::default()),
+        ];
+        for value in &values {
+            for (cube, volume, mesh) in [
+                (CubeLayout::Faces, VolumeLayout::Slices, Container::Binary),
+                (CubeLayout::Cross, VolumeLayout::Stack, Container::Separate),
+            ] {
+                let options = ExportOptions {
+                    texture: TextureOptions {
+                        cube,
+                        volume,
+                        ..TextureOptions::default()
+                    },
+                    mesh,
+                    material: None,
+                };
+                let stem = dir.join("v");
+                let written = export_value(value, &stem, &options).unwrap();
+                let plan = planned_files(&value.value_type(), &stem, &options);
+                assert!(!written.is_empty());
+                assert_eq!(written[..], plan[..written.len()], "{:?}", value.value_type());
+                // Only a mesh without triangles leaves its planned .bin unwritten.
+                let empty_mesh = value.mesh().is_some_and(|m| m.indices.is_empty());
+                assert_eq!(written.len() == plan.len(), !(empty_mesh && mesh == Container::Separate));
+                for f in &written {
+                    std::fs::remove_file(f).unwrap();
+                }
+            }
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

@@ -15,9 +15,9 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 
 use grotto_runtime::ops::cube::CROSS_CELLS;
-use grotto_runtime::{Field, Value};
+use grotto_runtime::{Field, Kind, Value, ValueType};
 
-use crate::{ExportError, write_atomic};
+use crate::{EncodeError, ExportError, write_atomic};
 
 /// An image file format.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
@@ -131,6 +131,29 @@ impl Image {
 
 const FACE_SUFFIXES: [&str; 6] = ["_px", "_nx", "_py", "_ny", "_pz", "_nz"];
 
+/// The suffixes of the files a value of type `ty` exports as, in order (`""` for one file);
+/// `None` for a mesh. [`images`] gives exactly these, so a render can plan every file name
+/// before it computes anything.
+pub fn suffixes(ty: &ValueType, cube: CubeLayout, volume: VolumeLayout) -> Option<Vec<String>> {
+    let s = ty.shape;
+    Some(match (ty.kind, s.dims) {
+        (Kind::Mesh, _) => return None,
+        (Kind::Cube, _) => match cube {
+            CubeLayout::Faces => FACE_SUFFIXES.iter().map(|s| s.to_string()).collect(),
+            CubeLayout::Cross => vec![String::new()],
+        },
+        (_, 3) => match volume {
+            VolumeLayout::Slices => {
+                let d = s.depth();
+                let digits = (d.saturating_sub(1)).to_string().len().max(3);
+                (0..d).map(|z| format!("_z{z:0digits$}")).collect()
+            }
+            VolumeLayout::Stack => vec![String::new()],
+        },
+        _ => vec![String::new()],
+    })
+}
+
 /// The images a value exports as, each with the suffix its file name takes; `None` for a mesh.
 pub fn images(
     value: &Value,
@@ -138,6 +161,7 @@ pub fn images(
     volume: VolumeLayout,
 ) -> Option<Vec<(String, Image)>> {
     let field = value.field()?;
+    let suffixes = suffixes(&value.value_type(), cube, volume)?;
     let s = field.shape();
     let (w, h, d) = (s.width(), s.height(), s.depth());
     let whole = || Image {
@@ -146,35 +170,24 @@ pub fn images(
         channels: s.channels,
         data: field.data().to_vec(),
     };
-    Some(match (value, s.dims) {
+    let images: Vec<Image> = match (value, s.dims) {
         (Value::Cube(_), _) => match cube {
-            CubeLayout::Faces => (0..6)
-                .map(|f| {
-                    (
-                        FACE_SUFFIXES[f as usize].to_string(),
-                        Image::slice(field, f),
-                    )
-                })
-                .collect(),
+            CubeLayout::Faces => (0..6).map(|f| Image::slice(field, f)).collect(),
             CubeLayout::Cross => {
                 let mut img = Image::blank(4 * w, 3 * w, s.channels);
                 for (face, [col, row]) in CROSS_CELLS.iter().enumerate() {
                     img.paste(&Image::slice(field, face as u32), col * w, row * w);
                 }
-                vec![(String::new(), img)]
+                vec![img]
             }
         },
         (_, 3) => match volume {
-            VolumeLayout::Slices => {
-                let digits = (d.saturating_sub(1)).to_string().len().max(3);
-                (0..d)
-                    .map(|z| (format!("_z{z:0digits$}"), Image::slice(field, z)))
-                    .collect()
-            }
-            VolumeLayout::Stack => vec![(String::new(), whole())],
+            VolumeLayout::Slices => (0..d).map(|z| Image::slice(field, z)).collect(),
+            VolumeLayout::Stack => vec![whole()],
         },
-        _ => vec![(String::new(), whole())],
-    })
+        _ => vec![whole()],
+    };
+    Some(suffixes.into_iter().zip(images).collect())
 }
 
 /// Samples as PNG channels: grey, or RGB(A) with two channels spread as red and green.
@@ -203,7 +216,7 @@ fn quantise(v: f32, max: f32) -> f32 {
 }
 
 /// The image as a PNG of 8 or 16 bits per channel.
-pub fn encode_png(image: &Image, sixteen: bool) -> Result<Vec<u8>, String> {
+pub fn encode_png(image: &Image, sixteen: bool) -> Result<Vec<u8>, EncodeError> {
     use image::{ExtendedColorType, ImageEncoder, codecs::png::PngEncoder};
     let (out, sample) = png_channels(image);
     let ch = usize::from(image.channels);
@@ -230,12 +243,12 @@ pub fn encode_png(image: &Image, sixteen: bool) -> Result<Vec<u8>, String> {
     let mut file = Vec::new();
     PngEncoder::new(&mut file)
         .write_image(&bytes, image.width, image.height, colour)
-        .map_err(|e| e.to_string())?;
+        .map_err(EncodeError::Png)?;
     Ok(file)
 }
 
 /// The image as an OpenEXR file of 32- or 16-bit float channels, ZIP compressed.
-pub fn encode_exr(image: &Image, half: bool) -> Result<Vec<u8>, String> {
+pub fn encode_exr(image: &Image, half: bool) -> Result<Vec<u8>, EncodeError> {
     use exr::prelude::*;
     let ch = usize::from(image.channels);
     let names: &[&str] = match image.channels {
@@ -268,12 +281,12 @@ pub fn encode_exr(image: &Image, half: bool) -> Result<Vec<u8>, String> {
         .write()
         .non_parallel()
         .to_buffered(Cursor::new(&mut file))
-        .map_err(|e| e.to_string())?;
+        .map_err(EncodeError::Exr)?;
     Ok(file)
 }
 
 /// The image in `format`.
-pub fn encode(image: &Image, format: ImageFormat) -> Result<Vec<u8>, String> {
+pub fn encode(image: &Image, format: ImageFormat) -> Result<Vec<u8>, EncodeError> {
     match format {
         ImageFormat::Png8 => encode_png(image, false),
         ImageFormat::Png16 => encode_png(image, true),
@@ -292,7 +305,7 @@ pub fn export_texture(
     let Some(list) = images(value, options.cube, options.volume) else {
         return Err(ExportError::Unsupported {
             path: stem.to_path_buf(),
-            message: "a mesh is not an image; export it as glTF".into(),
+            reason: "a mesh is not an image; export it as glTF",
         });
     };
     let mut written = Vec::with_capacity(list.len());
@@ -300,9 +313,9 @@ pub fn export_texture(
         let mut name = stem.as_os_str().to_os_string();
         name.push(format!("{suffix}.{}", options.format.extension()));
         let path = PathBuf::from(name);
-        let bytes = encode(&image, options.format).map_err(|message| ExportError::Encode {
+        let bytes = encode(&image, options.format).map_err(|source| ExportError::Encode {
             path: path.clone(),
-            message,
+            source,
         })?;
         write_atomic(&path, &bytes)?;
         written.push(path);

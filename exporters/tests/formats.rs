@@ -200,14 +200,16 @@ fn an_empty_mesh_is_a_node_without_a_mesh_and_a_broken_one_is_refused() {
     assert_eq!(doc.nodes().count(), 1);
     let mut broken = quad();
     broken.indices[4] = 99;
-    assert!(
-        document(&broken, None, None)
-            .unwrap_err()
-            .contains("malformed")
-    );
+    assert!(matches!(
+        document(&broken, None, None).unwrap_err(),
+        grotto_exporters::EncodeError::MalformedMesh
+    ));
     let mut broken = quad();
     broken.normals.pop();
-    assert!(document(&broken, None, None).is_err());
+    assert!(matches!(
+        document(&broken, None, None).unwrap_err(),
+        grotto_exporters::EncodeError::MalformedMesh
+    ));
 }
 
 #[test]

@@ -387,3 +387,273 @@ fn no_input_makes_it_panic_abort_or_crash() {
         }
     }
 }
+
+/// No Rust debug names in what a user reads: no braces, no `CamelCase` words such as
+/// `GridMismatch`, `OutOfRange`, `BadVarint` or `NoSize` (file names in these tests are lower case).
+fn in_words(o: &std::process::Output) {
+    let err = stderr(o);
+    assert!(!err.contains('{') && !err.contains('}'), "{err}");
+    for word in err.split(|c: char| !c.is_alphanumeric()) {
+        if ["KiB", "MiB", "GiB"].contains(&word) {
+            continue;
+        }
+        let camel = word
+            .chars()
+            .zip(word.chars().skip(1))
+            .any(|(a, b)| a.is_lowercase() && b.is_uppercase());
+        assert!(!camel, "{err:?} has the debug name {word:?}");
+    }
+}
+
+/// A project made of `nodes`, `links` and `outputs` (JSON lists' contents), written to `path`.
+fn project_file(path: &Path, size: &str, nodes: &str, links: &str, outputs: &str) {
+    std::fs::write(
+        path,
+        format!(
+            "{{\"format\": \"grotto-project\", \"version\": 1, \"size\": {size}, \"nodes\": [{nodes}], \"links\": [{links}], \"outputs\": [{outputs}]}}"
+        ),
+    )
+    .unwrap();
+}
+
+#[test]
+fn every_project_error_names_the_file_and_where_in_words() {
+    let dir = scratch("project-errors");
+    let p = dir.join("p.json");
+    let gbc = dir.join("p.gbc");
+    let compile = |needles: &[&str]| {
+        let o = grotto(&[&"compile", &p, &"-o", &gbc]);
+        user_error(&o, needles);
+        in_words(&o);
+    };
+    std::fs::write(&p, "").unwrap();
+    compile(&["p.json: the file is empty"]);
+    std::fs::write(&p, "{\"format\": \"grotto-project\", \"version\": 1.0, \"nodes\": []}").unwrap();
+    compile(&["p.json: \"version\" must be a whole number such as 1, not 1.0"]);
+    std::fs::write(&p, "{\"format\": \"grotto-project\", \"version\": 1,\n \"nodes\": [{\"id\": 0}]}")
+        .unwrap();
+    compile(&["p.json:2:", "node id 0 is not from 1"]);
+    let node = |id: u32, op: &str, extra: &str| format!("{{\"id\": {id}, \"op\": \"{op}\"{extra}}}");
+    let two = [node(1, "perlin", ""), node(2, "voronoi", ""), node(3, "invert", "")].join(",");
+    project_file(
+        &p,
+        "[16, 16]",
+        &two,
+        r#"{"from": 1, "to": 3, "input": "in"}, {"from": 2, "to": 3, "input": "in"}"#,
+        r#"{"name": "o", "node": 3}"#,
+    );
+    compile(&[
+        "p.json: the 2nd link goes into node #3's input \"in\", which already has a link from node #1",
+    ]);
+    project_file(
+        &p,
+        "[16, 16]",
+        &two,
+        r#"{"from": 99, "to": 3, "input": "in"}"#,
+        r#"{"name": "o", "node": 3}"#,
+    );
+    compile(&["p.json: the 1st link comes from node #99, which does not exist"]);
+    // Graph errors: the node with its operator and name, numbers in full, kinds in words.
+    project_file(
+        &p,
+        "[16, 16]",
+        &node(1, "voronoi", r#", "name": "cells", "params": {"count": 2147483648}"#),
+        "",
+        r#"{"name": "o", "node": 1}"#,
+    );
+    compile(&[
+        "p.json: node #1 (voronoi \"cells\"): parameter \"count\" = 2147483648 is outside",
+    ]);
+    let stops = (0..17)
+        .map(|i| format!("{{\"at\": {}, \"color\": \"#000000ff\"}}", f64::from(i) / 16.0))
+        .collect::<Vec<_>>()
+        .join(",");
+    project_file(
+        &p,
+        "[16, 16]",
+        &[
+            node(1, "perlin", ""),
+            node(2, "gradient", &format!(", \"params\": {{\"stops\": [{stops}]}}")),
+        ]
+        .join(","),
+        r#"{"from": 1, "to": 2, "input": "in"}"#,
+        r#"{"name": "o", "node": 2}"#,
+    );
+    compile(&["node #2 (gradient): parameter \"stops\" has 17 gradient stops; a gradient takes 1 to 16"]);
+    project_file(
+        &p,
+        "[8, 8, 8]",
+        &[node(1, "voronoi", ""), node(2, "marching_cubes", ""), node(3, "blur", "")].join(","),
+        r#"{"from": 1, "to": 2, "input": "volume"}, {"from": 2, "to": 3, "input": "in"}"#,
+        r#"{"name": "o", "node": 3}"#,
+    );
+    compile(&["node #3 (blur): input \"in\" takes a field, but node #2 gives a mesh"]);
+    // The runtime's refusal, mapped to the node: sizes that do not match.
+    project_file(
+        &p,
+        "[16, 16]",
+        &[
+            node(1, "perlin", ""),
+            node(2, "voronoi", r#", "size": [32, 32]"#),
+            node(3, "add", ""),
+        ]
+        .join(","),
+        r#"{"from": 1, "to": 3, "input": "a"}, {"from": 2, "to": 3, "input": "b"}"#,
+        r#"{"name": "o", "node": 3}"#,
+    );
+    compile(&["p.json: node #3 (add): the 2nd input's size differs from the first input's"]);
+    // Past the limits: the message says how to raise them.
+    let rock = root().join("samples/rock.json");
+    let o = grotto(&[&"compile", &rock, &"-o", &gbc, &"--max-fuel", &"1000"]);
+    user_error(&o, &["rock.json: node #", "units of work (fuel), over the limit of 1000", "--limits batch"]);
+    in_words(&o);
+    let o = grotto(&[&"compile", &rock, &"-o", &gbc, &"--max-memory", &"1", &"--limits", &"batch"]);
+    user_error(&o, &["rock.json: node #", "of memory at its peak", "--max-memory"]);
+    in_words(&o);
+    assert!(!gbc.exists(), "nothing written on error");
+    ok(&grotto(&[&"compile", &rock, &"-o", &gbc, &"--limits", &"batch"]));
+    user_error(&grotto(&[&"compile", &rock, &"-o", &gbc, &"--max-fuel", &"0"]), &["--max-fuel"]);
+    user_error(&grotto(&[&"compile", &rock, &"-o", &gbc, &"--max-memory", &"0"]), &["--max-memory"]);
+    // A file over the read limit is refused by its length, before it is read.
+    let huge = dir.join("huge.json");
+    std::fs::File::create(&huge)
+        .unwrap()
+        .set_len(grotto_graph::project::MAX_FILE_BYTES + 1)
+        .unwrap();
+    user_error(
+        &grotto(&[&"info", &huge]),
+        &["huge.json: the file is", "projects are read up to 32 MiB"],
+    );
+}
+
+#[test]
+fn every_program_error_names_the_file_the_byte_and_the_instruction_in_words() {
+    use grotto_runtime::{Limits, Program, ValidateErrorKind as V};
+    let dir = scratch("program-errors");
+    let gbc = dir.join("rock.gbc");
+    ok(&grotto(&[&"compile", &root().join("samples/rock.json"), &"-o", &gbc]));
+    let bytes = std::fs::read(&gbc).unwrap();
+    let out = dir.join("out");
+    // One mutated byte for each kind of error the decoder and validator give: found by trying
+    // every byte and some values, classified by the runtime's own error kinds.
+    let first = |s: String| s.split([' ', '{', '(']).next().unwrap_or_default().to_string();
+    let key_of = |m: &[u8]| -> Option<String> {
+        match Program::decode(m) {
+            Err(e) => Some(format!("decode {}", first(format!("{:?}", e.kind)))),
+            Ok(p) => p.validate(&Limits::default()).err().map(|e| match e.kind {
+                V::Type(t) => format!("type {}", first(format!("{t:?}"))),
+                k => format!("validate {}", first(format!("{k:?}"))),
+            }),
+        }
+    };
+    let mut found: Vec<(String, Vec<u8>)> = Vec::new();
+    for i in 4..bytes.len() {
+        for v in [0u8, 1, 2, 7, 0x40, 0x7f, 0x80, 0xf9, 0xff] {
+            let mut m = bytes.clone();
+            m[i] = v;
+            if let Some(key) = key_of(&m)
+                && !found.iter().any(|(k, _)| *k == key)
+            {
+                found.push((key, m));
+            }
+        }
+    }
+    let keys: Vec<&str> = found.iter().map(|(k, _)| k.as_str()).collect();
+    for needed in ["decode BadParam", "decode UnknownOpcode"] {
+        assert!(keys.contains(&needed), "no mutation gives {needed}: {keys:?}");
+    }
+    assert!(keys.iter().filter(|k| k.starts_with("type ") || k.starts_with("validate ")).count() >= 3, "{keys:?}");
+    for (key, m) in &found {
+        let f = dir.join("m.gbc");
+        std::fs::write(&f, m).unwrap();
+        for cmd in ["run", "disasm", "info", "export-c"] {
+            let o = match cmd {
+                "run" => grotto(&[&cmd, &f, &"--out", &out]),
+                "export-c" => grotto(&[&cmd, &f, &"-o", &dir.join("m.h")]),
+                _ => grotto(&[&cmd, &f]),
+            };
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(1), "{key} {cmd}: {err}");
+            let line = err.lines().last().unwrap_or_default();
+            assert!(line.starts_with("grotto: ") && line.contains("m.gbc: byte "), "{key} {cmd}: {err}");
+            in_words(&o);
+        }
+    }
+    assert!(!out.exists() && !dir.join("m.h").exists(), "nothing written on error");
+    // A run that fails names the file and the instruction: fuel is checked before it runs.
+    let o = grotto(&[&"run", &gbc, &"--out", &out, &"--max-fuel", &"1000"]);
+    user_error(&o, &["rock.gbc: byte ", "units of work (fuel)", "--limits batch"]);
+    in_words(&o);
+}
+
+#[test]
+fn a_run_out_of_memory_names_the_file_and_the_instruction() {
+    // 1 GiB of RGBA (8192² constant) passes validation (4 GiB limit) but not a 600 MB address
+    // space: the allocator refuses and the runtime says so instead of aborting.
+    let dir = scratch("out-of-memory");
+    let p = dir.join("big.json");
+    project_file(
+        &p,
+        "[8192, 8192]",
+        r#"{"id": 1, "op": "constant"}"#,
+        "",
+        r#"{"name": "o", "node": 1}"#,
+    );
+    let gbc = dir.join("big.gbc");
+    // Batch limits: the test is about the allocator, whatever the default memory limit is.
+    ok(&grotto(&[&"compile", &p, &"-o", &gbc, &"--limits", &"batch"]));
+    let o = Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -v 600000 && exec \"$0\" run \"$1\" --out \"$2\" --threads 1 --limits batch"
+        ))
+        .arg(grotto_bin())
+        .arg(&gbc)
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    user_error(&o, &["big.gbc: byte ", "(constant): out of memory"]);
+    in_words(&o);
+}
+
+#[test]
+fn info_json_gives_a_nodes_name_its_own_field() {
+    let i: serde_json::Value = serde_json::from_str(&ok(&grotto(&[
+        &"info",
+        &root().join("samples/rock.json"),
+        &"--json",
+        &"--no-run",
+    ])))
+    .unwrap();
+    let nodes = i["nodes"].as_array().unwrap();
+    let height = nodes.iter().find(|n| n["name"] == "height").unwrap();
+    assert_eq!(height["operator"], "multiply");
+    assert!(nodes.iter().all(|n| !n["operator"].as_str().unwrap().contains('"')));
+    assert!(nodes.iter().any(|n| n["name"].is_null()));
+    assert!(nodes.iter().all(|n| n["class"].as_str().unwrap().chars().all(|c| c.is_lowercase())));
+}
+
+#[test]
+fn info_on_a_100000_node_chain_works() {
+    // The size map was quadratic (over a minute here); graph-core counts its work to prove it
+    // linear, this only shows the command line finishing with the right total.
+    let dir = scratch("long-chain");
+    let nodes: Vec<String> = std::iter::once("{\"id\": 1, \"op\": \"constant\"}".to_string())
+        .chain((2..=100_001).map(|i| format!("{{\"id\": {i}, \"op\": \"invert\"}}")))
+        .collect();
+    let links: Vec<String> = (2..=100_001)
+        .map(|i| format!("{{\"from\": {}, \"to\": {i}, \"input\": \"in\"}}", i - 1))
+        .collect();
+    let p = dir.join("chain.json");
+    project_file(&p, "[1, 1]", &nodes.join(","), &links.join(","), r#"{"name": "o", "node": 100001}"#);
+    let i: serde_json::Value =
+        serde_json::from_str(&ok(&grotto(&[&"info", &p, &"--json"]))).unwrap();
+    assert_eq!(i["nodes"].as_array().unwrap().len(), 100_001);
+    let packed: i64 = i["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n["packed"].as_i64().unwrap())
+        .sum();
+    assert!(packed > 0 && packed < i["packed_bytes"].as_i64().unwrap());
+}

@@ -13,13 +13,20 @@ use grotto_tests::*;
 /// The outputs of a project as the runtime computes them, in order, with their file stems.
 fn reference(path: &Path) -> Vec<(String, Value)> {
     let graph = project::load(path).unwrap().graph;
-    let values = Executor::with_threads(1)
-        .run(&compile(&graph).unwrap().program)
-        .unwrap();
-    grotto_exporters::render::output_stems(&graph)
-        .into_iter()
-        .zip(values)
-        .collect()
+    let program = compile(&graph).unwrap().program;
+    let values = Executor::with_threads(1).run(&program).unwrap();
+    let outputs: Vec<(String, grotto_runtime::ValueType)> = graph
+        .outputs
+        .iter()
+        .map(|o| o.name.clone())
+        .zip(program.outputs().iter().copied())
+        .collect();
+    let plan = grotto_exporters::render::plan_outputs(
+        &outputs,
+        Path::new("."),
+        &grotto_exporters::ExportOptions::default(),
+    );
+    plan.into_iter().map(|p| p.stem).zip(values).collect()
 }
 
 fn q16(v: f32) -> u16 {

@@ -1,13 +1,22 @@
 //! The subcommands other than `info`.
+//!
+//! Every command that writes plans all its file names first, checks them against its inputs and
+//! against projects ([`Guard`]), and only then runs anything; every error is one line naming the
+//! file and, where there is one, the position (line and column, the node, or the byte offset and
+//! its instruction).
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use grotto_graph::{Compiled, Graph, project, sizemap};
-use grotto_runtime::{Executor, Kind, Limits, Program, ValidatedProgram, Value, ValueType};
+use grotto_graph::{Compiled, CompileOptions, Graph, GraphError, project, sizemap};
+use grotto_runtime::{
+    ExecError, Executor, Kind, Limits, Program, ValidateError, ValidateErrorKind,
+    ValidatedProgram, Value, ValueType,
+};
 
-use grotto_exporters::render::{export_value, output_stems, resize};
+use grotto_exporters::guard::Guard;
+use grotto_exporters::render::{PlannedOutput, export_value, plan_outputs, resize};
 use grotto_exporters::texture::images;
 use grotto_exporters::{
     Container, ExportOptions, ImageFormat, Material, TextureOptions, intro, write_atomic,
@@ -16,28 +25,47 @@ use grotto_exporters::{
 use crate::progress::Progress;
 use crate::{CliError, Layout, Result};
 
-/// Largest project file read (a project of 100,000 nodes is about 20 MB).
-const MAX_PROJECT_BYTES: u64 = 256 << 20;
+/// What to add to a refusal that more generous limits would lift.
+fn limit_hint(kind: &ValidateErrorKind) -> &'static str {
+    match kind {
+        ValidateErrorKind::OutOfFuel { .. } => {
+            " (for longer runs: --limits batch, or --max-fuel N)"
+        }
+        ValidateErrorKind::TooManyBytes { .. } => {
+            " (for more memory: --limits batch, or --max-memory MIB)"
+        }
+        _ => "",
+    }
+}
 
-/// Reads a whole file, refusing one longer than `max` bytes before allocating for it.
+/// Reads a whole file, refusing one longer than `max` bytes before reading it.
 pub fn read_limited(path: &Path, max: u64) -> Result<Vec<u8>> {
     let file = std::fs::File::open(path).map_err(|e| CliError::at(path, e))?;
+    let len = file.metadata().map_err(|e| CliError::at(path, e))?.len();
+    let too_long = |len: u64| {
+        CliError::at(
+            path,
+            format!(
+                "the file is {len} bytes; programs are read up to {max} bytes (--limits batch does not change that)"
+            ),
+        )
+    };
+    if len > max {
+        return Err(too_long(len));
+    }
     let mut bytes = Vec::new();
     file.take(max + 1)
         .read_to_end(&mut bytes)
         .map_err(|e| CliError::at(path, e))?;
     if bytes.len() as u64 > max {
-        return Err(CliError::at(
-            path,
-            format!("longer than the {max} bytes accepted"),
-        ));
+        return Err(too_long(bytes.len() as u64));
     }
     Ok(bytes)
 }
 
 /// Loads a project, printing what was kept without being understood.
 pub fn load_project(path: &Path) -> Result<Graph> {
-    let bytes = read_limited(path, MAX_PROJECT_BYTES)?;
+    let bytes = project::read_file(path)?;
     if bytes.starts_with(&grotto_runtime::MAGIC) {
         return Err(CliError::at(
             path,
@@ -45,7 +73,7 @@ pub fn load_project(path: &Path) -> Result<Graph> {
         ));
     }
     let name = path.display().to_string();
-    let loaded = project::from_bytes(&bytes, &name).map_err(|e| CliError(e.to_string()))?;
+    let loaded = project::from_bytes(&bytes, &name)?;
     for w in &loaded.warnings {
         eprintln!("grotto: warning: {name}: {w}");
     }
@@ -53,21 +81,87 @@ pub fn load_project(path: &Path) -> Result<Graph> {
 }
 
 /// Compiles a loaded project; errors name the file and the node.
-pub fn compile_graph(path: &Path, graph: &Graph) -> Result<Compiled> {
-    grotto_graph::compile(graph).map_err(|e| CliError::at(path, e.describe(graph)))
+pub fn compile_graph(path: &Path, graph: &Graph, limits: &Limits) -> Result<Compiled> {
+    let options = CompileOptions {
+        limits: *limits,
+        ..CompileOptions::default()
+    };
+    grotto_graph::compile_with(graph, &options).map_err(|e| {
+        let hint = match &e {
+            GraphError::Runtime { source, .. } => limit_hint(&source.kind),
+            _ => "",
+        };
+        CliError::at(path, format!("{}{hint}", e.describe(graph)))
+    })
 }
 
-/// Reads and validates a program; errors name the file and the byte offset.
-pub fn load_program(path: &Path) -> Result<(Vec<u8>, ValidatedProgram)> {
-    let limits = Limits::default();
+/// Where a byte offset of a program is, in words: `byte 12 (blur)`.
+fn at_byte(program: &Program, offset: u32) -> String {
+    at_byte_in(&program.offsets, &program.instrs, offset)
+}
+
+fn at_byte_in(offsets: &[u32], instrs: &[grotto_runtime::Instr], offset: u32) -> String {
+    let index = offsets.partition_point(|o| *o <= offset);
+    let name = index
+        .checked_sub(1)
+        .and_then(|i| instrs.get(i))
+        .map(|instr| instr.op_def().map_or_else(|| instr_name(instr), |d| d.name));
+    match name {
+        Some(name) => format!("byte {offset} ({name})"),
+        None => format!("byte {offset}"),
+    }
+}
+
+/// A control instruction's name, as the disassembly writes it.
+fn instr_name(instr: &grotto_runtime::Instr) -> &'static str {
+    use grotto_runtime::Instr;
+    match instr {
+        Instr::Size { .. } => "size",
+        Instr::Store(_) => "store",
+        Instr::Load(_) => "load",
+        Instr::Take(_) => "take",
+        Instr::Output => "output",
+        Instr::Op { .. } => "an operator",
+    }
+}
+
+fn validate_error(path: &Path, program: &Program, e: &ValidateError) -> CliError {
+    CliError::at(
+        path,
+        format!(
+            "{}: {}{}",
+            at_byte(program, e.offset),
+            e.kind,
+            limit_hint(&e.kind)
+        ),
+    )
+}
+
+/// Reads and validates a program; errors name the file and the byte offset (and its
+/// instruction, once the bytes decode).
+pub fn load_program(path: &Path, limits: &Limits) -> Result<(Vec<u8>, ValidatedProgram)> {
     let bytes = read_limited(path, u64::from(limits.max_program_bytes))?;
-    let program = Program::load(&bytes, &limits).map_err(|e| CliError::at(path, e))?;
-    Ok((bytes, program))
+    let program = Program::decode(&bytes).map_err(|e| CliError::at(path, e))?;
+    match program.validate(limits) {
+        Ok(validated) => Ok((bytes, validated)),
+        // Decoded once more for the message: validation consumed the program.
+        Err(e) => Err(match Program::decode(&bytes) {
+            Ok(program) => validate_error(path, &program, &e),
+            Err(d) => CliError::at(path, d),
+        }),
+    }
 }
 
-pub fn compile(project_path: &Path, output: &Path, json: bool) -> Result<()> {
+pub fn compile(
+    project_path: &Path,
+    output: &Path,
+    json: bool,
+    limits: &Limits,
+    force: bool,
+) -> Result<()> {
+    Guard::new(&[project_path], force).check(output)?;
     let graph = load_project(project_path)?;
-    let compiled = compile_graph(project_path, &graph)?;
+    let compiled = compile_graph(project_path, &graph, limits)?;
     write_atomic(output, &compiled.bytes)?;
     let raw = compiled.bytes.len();
     let packed = sizemap::packed_len(&compiled.bytes);
@@ -137,27 +231,58 @@ struct Written {
     files: Vec<PathBuf>,
 }
 
-fn run_program(program: &ValidatedProgram, threads: usize, quiet: bool) -> Result<Vec<Value>> {
+/// Runs a program; `at` says where a failure is (a node of the project, or a byte of the
+/// program) in words.
+fn run_program(
+    program: &ValidatedProgram,
+    threads: usize,
+    quiet: bool,
+    at: &dyn Fn(&ExecError) -> String,
+) -> Result<Vec<Value>> {
     let mut progress = Progress::new(quiet, program);
     let result = Executor::with_threads(threads).run_observed(program, &mut progress, None);
     progress.finish();
-    result.map_err(|e| CliError(format!("{e}")))
+    result.map_err(|e| CliError(format!("{}: {}", at(&e), e.kind)))
+}
+
+/// Plans every output's files in `out`, checks them against the inputs (and projects, unless
+/// forced), and creates `out`: all before anything runs.
+fn plan(
+    program: &ValidatedProgram,
+    names: Vec<String>,
+    out: &Path,
+    options: &ExportOptions,
+    guard: &Guard,
+) -> Result<Vec<PlannedOutput>> {
+    let outputs: Vec<(String, ValueType)> =
+        names.into_iter().zip(program.outputs().iter().copied()).collect();
+    let plan = plan_outputs(&outputs, out, options);
+    guard.check_all(plan.iter().flat_map(|p| &p.files))?;
+    for p in plan.iter().filter(|p| p.renamed()) {
+        eprintln!(
+            "grotto: warning: output \"{}\" is written as \"{}\": its files would clash with another output's",
+            p.name, p.stem
+        );
+    }
+    if out.exists() && !out.is_dir() {
+        return Err(CliError::at(out, "is a file, not a folder"));
+    }
+    std::fs::create_dir_all(out).map_err(|e| CliError::at(out, e))?;
+    Ok(plan)
 }
 
 fn export_all(
     values: &[Value],
-    program: &ValidatedProgram,
+    plan: &[PlannedOutput],
     out: &Path,
-    stems: &[String],
     options: &ExportOptions,
 ) -> Result<Vec<Written>> {
-    std::fs::create_dir_all(out).map_err(|e| CliError::at(out, e))?;
     let mut written = Vec::new();
-    for ((value, stem), ty) in values.iter().zip(stems).zip(program.outputs()) {
-        let files = export_value(value, &out.join(stem), options)?;
+    for (value, p) in values.iter().zip(plan) {
+        let files = export_value(value, &out.join(&p.stem), options)?;
         written.push(Written {
-            name: stem.clone(),
-            ty: *ty,
+            name: p.stem.clone(),
+            ty: value.value_type(),
             triangles: value.mesh().map(|m| m.triangle_count()),
             files,
         });
@@ -201,27 +326,54 @@ fn report(written: &[Written], json: bool, extra: serde_json::Value, elapsed: f6
     println!("{} output(s) in {elapsed:.2} s", written.len());
 }
 
-pub fn run(path: &Path, out: &Path, threads: usize, layout: &Layout, json: bool) -> Result<()> {
+fn mesh_container(layout: &Layout) -> Container {
+    if layout.gltf {
+        Container::Separate
+    } else {
+        Container::Binary
+    }
+}
+
+/// Arguments of `run`.
+pub struct RunArgs {
+    pub out: PathBuf,
+    pub threads: usize,
+    pub layout: Layout,
+    pub json: bool,
+    pub limits: Limits,
+    pub force: bool,
+}
+
+pub fn run(path: &Path, args: &RunArgs) -> Result<()> {
     let start = Instant::now();
-    let (_, program) = load_program(path)?;
-    let values = run_program(&program, threads, json)?;
-    let stems: Vec<String> = (0..values.len()).map(|i| format!("output{i}")).collect();
+    let (_, program) = load_program(path, &args.limits)?;
     let options = ExportOptions {
         texture: TextureOptions {
             format: ImageFormat::Png16,
-            cube: layout.cube(),
-            volume: layout.volume(),
+            cube: args.layout.cube(),
+            volume: args.layout.volume(),
         },
-        mesh: if layout.gltf {
-            Container::Separate
-        } else {
-            Container::Binary
-        },
+        mesh: mesh_container(&args.layout),
         material: None,
     };
-    let written = export_all(&values, &program, out, &stems, &options)?;
-    let extra = serde_json::json!({ "program": path.display().to_string(), "threads": threads });
-    report(&written, json, extra, start.elapsed().as_secs_f64());
+    let names = (0..program.outputs().len())
+        .map(|i| format!("output{i}"))
+        .collect();
+    let plan = plan(
+        &program,
+        names,
+        &args.out,
+        &options,
+        &Guard::new(&[path], args.force),
+    )?;
+    let decoded = program.program();
+    let values = run_program(&program, args.threads, args.json, &|e| {
+        format!("{}: {}", path.display(), at_byte(decoded, e.offset))
+    })?;
+    let written = export_all(&values, &plan, &args.out, &options)?;
+    let extra =
+        serde_json::json!({ "program": path.display().to_string(), "threads": args.threads });
+    report(&written, args.json, extra, start.elapsed().as_secs_f64());
     Ok(())
 }
 
@@ -234,63 +386,74 @@ pub struct RenderArgs {
     pub mesh_texture: Option<String>,
     pub layout: Layout,
     pub json: bool,
+    pub limits: Limits,
+    pub force: bool,
 }
 
 pub fn render(path: &Path, args: &RenderArgs) -> Result<()> {
     let start = Instant::now();
     let mut graph = load_project(path)?;
     if let Some(n) = args.size {
-        let limits = Limits::default();
-        let max = limits.max_width.max(limits.max_height);
+        let max = args.limits.max_width.max(args.limits.max_height);
         if n == 0 || n > max {
             return Err(CliError(format!("--size {n}: must be 1 to {max}")));
         }
         resize(&mut graph, n);
     }
-    let compiled = compile_graph(path, &graph)?;
-    let values = run_program(&compiled.program, args.threads, args.json)?;
-    let stems = output_stems(&graph);
-    let material = match &args.mesh_texture {
+    let compiled = compile_graph(path, &graph, &args.limits)?;
+    let mesh_texture = match &args.mesh_texture {
         None => None,
-        Some(name) => {
-            let index = graph
+        Some(name) => Some(
+            graph
                 .outputs
                 .iter()
                 .position(|o| &o.name == name)
                 .ok_or_else(|| {
                     CliError::at(path, format!("--mesh-texture: no output named \"{name}\""))
-                })?;
-            let image = values
-                .get(index)
-                .and_then(|v| images(v, Default::default(), Default::default()))
-                .and_then(|mut list| (list.len() == 1).then(|| list.remove(0).1))
-                .ok_or_else(|| {
-                    CliError::at(
-                        path,
-                        format!("--mesh-texture: output \"{name}\" is not a 1D or 2D texture"),
-                    )
-                })?;
-            Some(Material {
-                name: name.clone(),
-                base_color: Some(image),
-                ..Material::default()
-            })
-        }
+                })?,
+        ),
     };
-    let options = ExportOptions {
+    let mut options = ExportOptions {
         texture: TextureOptions {
             format: args.format,
             cube: args.layout.cube(),
             volume: args.layout.volume(),
         },
-        mesh: if args.layout.gltf {
-            Container::Separate
-        } else {
-            Container::Binary
-        },
-        material,
+        mesh: mesh_container(&args.layout),
+        material: None,
     };
-    let written = export_all(&values, &compiled.program, &args.out, &stems, &options)?;
+    let names = graph.outputs.iter().map(|o| o.name.clone()).collect();
+    let plan = plan(
+        &compiled.program,
+        names,
+        &args.out,
+        &options,
+        &Guard::new(&[path], args.force),
+    )?;
+    let values = run_program(&compiled.program, args.threads, args.json, &|e| {
+        let node = compiled
+            .node_at(e.offset)
+            .map_or_else(|| format!("byte {}", e.offset), |n| graph.node_label(n));
+        format!("{}: {node}", path.display())
+    })?;
+    if let (Some(index), Some(name)) = (mesh_texture, &args.mesh_texture) {
+        let image = values
+            .get(index)
+            .and_then(|v| images(v, Default::default(), Default::default()))
+            .and_then(|mut list| (list.len() == 1).then(|| list.remove(0).1))
+            .ok_or_else(|| {
+                CliError::at(
+                    path,
+                    format!("--mesh-texture: output \"{name}\" is not a 1D or 2D texture"),
+                )
+            })?;
+        options.material = Some(Material {
+            name: name.clone(),
+            base_color: Some(image),
+            ..Material::default()
+        });
+    }
+    let written = export_all(&values, &plan, &args.out, &options)?;
     let extra = serde_json::json!({
         "project": path.display().to_string(),
         "threads": args.threads,
@@ -301,16 +464,17 @@ pub fn render(path: &Path, args: &RenderArgs) -> Result<()> {
     Ok(())
 }
 
-pub fn disasm(path: &Path) -> Result<()> {
-    let bytes = read_limited(path, u64::from(Limits::default().max_program_bytes))?;
+pub fn disasm(path: &Path, limits: &Limits) -> Result<()> {
+    let bytes = read_limited(path, u64::from(limits.max_program_bytes))?;
     let program = Program::decode(&bytes).map_err(|e| CliError::at(path, e))?;
     // A program that decodes is listed even when it may not run (the listing is how one finds
     // the fault); the status still says it is invalid.
     print!("{}", grotto_runtime::disasm::disassemble(&program));
-    program
-        .validate(&Limits::default())
-        .map(|_| ())
-        .map_err(|e| CliError::at(path, e))
+    let (offsets, instrs) = (program.offsets.clone(), program.instrs.clone());
+    program.validate(limits).map(|_| ()).map_err(|e| {
+        let at = at_byte_in(&offsets, &instrs, e.offset);
+        CliError::at(path, format!("{at}: {}{}", e.kind, limit_hint(&e.kind)))
+    })
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -324,19 +488,28 @@ pub fn export_source(
     output: &Path,
     name: Option<String>,
     language: Language,
+    limits: &Limits,
+    force: bool,
 ) -> Result<()> {
-    let (bytes, _) = load_program(path)?;
-    let name = name.unwrap_or_else(|| {
-        path.file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "program".into())
-    });
-    let id = intro::identifier(&name);
+    let id = match name {
+        Some(name) => {
+            intro::check(&name).map_err(|e| CliError(format!("--name: {e}")))?;
+            name
+        }
+        None => intro::identifier(
+            &path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+        ),
+    };
+    Guard::new(&[path], force).check(output)?;
+    let (bytes, _) = load_program(path, limits)?;
     let (text, id) = match language {
-        Language::C => (intro::c_header(&bytes, &name), id),
-        Language::Rust => (intro::rust_snippet(&bytes, &name), id.to_ascii_uppercase()),
+        Language::C => (intro::c_header(&bytes, &id), id),
+        Language::Rust => (intro::rust_snippet(&bytes, &id), id.to_ascii_uppercase()),
     };
     write_atomic(output, text.as_bytes())?;
-    println!("{}: {} bytes as `{id}`", output.display(), bytes.len(),);
+    println!("{}: {} bytes as `{id}`", output.display(), bytes.len());
     Ok(())
 }

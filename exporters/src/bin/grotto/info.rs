@@ -10,8 +10,8 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use grotto_graph::{Compiled, Graph, NodeId, SizeMap, Span, registry, size_map};
-use grotto_runtime::{Instr, Kind, ValidatedProgram};
+use grotto_graph::{Compiled, Graph, NodeId, SizeMap, Span, category_name, registry, size_map};
+use grotto_runtime::{Instr, Kind, Limits, ValidatedProgram};
 
 use crate::commands::{compile_graph, describe, load_program, load_project};
 use crate::progress::Progress;
@@ -20,19 +20,21 @@ use crate::{CliError, Result};
 /// One row of the byte table.
 struct Row {
     id: String,
+    /// The operator (or control instruction).
     what: String,
+    /// The node's name, if it has one.
+    name: Option<String>,
     class: String,
     raw: u32,
     packed: i64,
 }
 
-pub fn info(path: &Path, run: bool, json: bool) -> Result<()> {
-    // The size map packs every prefix of the program: computed once, here.
+pub fn info(path: &Path, run: bool, json: bool, limits: &Limits) -> Result<()> {
     let (compiled, map, rows, names) = if is_program(path)? {
-        program_rows(path)?
+        program_rows(path, limits)?
     } else {
         let graph = load_project(path)?;
-        let compiled = compile_graph(path, &graph)?;
+        let compiled = compile_graph(path, &graph, limits)?;
         let map = size_map(&compiled);
         let rows = node_rows(&graph, &map);
         let names = graph.outputs.iter().map(|o| o.name.clone()).collect();
@@ -45,7 +47,7 @@ pub fn info(path: &Path, run: bool, json: bool) -> Result<()> {
             std::thread::available_parallelism().map_or(1, |n| n.get()),
         )
         .run_observed(program, &mut progress, None)
-        .map_err(|e| CliError::at(path, e))?;
+        .map_err(|e| CliError::at(path, format!("byte {}: {}", e.offset, e.kind)))?;
         progress.finish();
         values
             .iter()
@@ -99,15 +101,12 @@ fn node_rows(graph: &Graph, map: &SizeMap) -> Vec<Row> {
             let op = node.map_or("?", |n| n.op.as_str());
             let class = registry()
                 .get(op)
-                .map_or("unknown".to_string(), |i| format!("{:?}", i.category));
-            let what = match node.and_then(|n| n.name.as_deref()) {
-                Some(name) => format!("{op} \"{name}\""),
-                None => op.to_string(),
-            };
+                .map_or("unknown", |i| category_name(i.category));
             Row {
                 id: id.to_string(),
-                what,
-                class: class.to_lowercase(),
+                what: op.to_string(),
+                name: node.and_then(|n| n.name.clone()),
+                class: class.to_string(),
                 raw: b.raw,
                 packed: b.packed,
             }
@@ -116,8 +115,8 @@ fn node_rows(graph: &Graph, map: &SizeMap) -> Vec<Row> {
 }
 
 /// A program has no nodes: each instruction is a row (its index standing in for a node id).
-fn program_rows(path: &Path) -> Result<(Compiled, SizeMap, Vec<Row>, Vec<String>)> {
-    let (bytes, program) = load_program(path)?;
+fn program_rows(path: &Path, limits: &Limits) -> Result<(Compiled, SizeMap, Vec<Row>, Vec<String>)> {
+    let (bytes, program) = load_program(path, limits)?;
     let p = program.program();
     let header_len = p.offsets.first().copied().unwrap_or(bytes.len() as u32);
     let spans: Vec<Span> = p
@@ -150,21 +149,25 @@ fn program_rows(path: &Path) -> Result<(Compiled, SizeMap, Vec<Row>, Vec<String>
                 Instr::Op { .. } => {
                     let def = instr.op_def();
                     let name = def.map_or("?", |d| d.name);
-                    let class = def.map_or("unknown".into(), |d| format!("{:?}", d.category));
-                    (name.to_string(), class.to_lowercase())
+                    let class = def.map_or("unknown", |d| category_name(d.category));
+                    (name.to_string(), class.to_string())
                 }
                 Instr::Output => ("output".into(), "control".into()),
                 Instr::Store(s) => (format!("store {s}"), "control".into()),
                 Instr::Load(s) => (format!("load {s}"), "control".into()),
                 Instr::Take(s) => (format!("take {s}"), "control".into()),
-                Instr::Size { dims, size } => (
-                    format!("size {:?}", &size[..usize::from(*dims)]),
-                    "control".into(),
-                ),
+                Instr::Size { dims, size } => {
+                    let axes: Vec<String> = size[..usize::from(*dims).min(3)]
+                        .iter()
+                        .map(u32::to_string)
+                        .collect();
+                    (format!("size {}", axes.join("×")), "control".into())
+                }
             };
             Row {
                 id: format!("#{i}"),
                 what,
+                name: None,
                 class,
                 raw: b.raw,
                 packed: b.packed,
@@ -208,10 +211,14 @@ fn print_text(report: &Report<'_>) {
         unit, what, "class", "bytes", "packed"
     );
     for r in rows {
+        let what = match &r.name {
+            Some(name) => format!("{} \"{name}\"", r.what),
+            None => r.what.clone(),
+        };
         let _ = writeln!(
             s,
             "{:>6}  {:<32} {:<10} {:>6} {:>7}",
-            r.id, r.what, r.class, r.raw, r.packed
+            r.id, what, r.class, r.raw, r.packed
         );
     }
     let _ = writeln!(s, "\nper class:");
@@ -254,7 +261,8 @@ fn print_json(report: &Report<'_>) {
     let doc = serde_json::json!({
         "file": path.display().to_string(),
         "nodes": rows.iter().map(|r| serde_json::json!({
-            "id": r.id, "operator": r.what, "class": r.class, "bytes": r.raw, "packed": r.packed,
+            "id": r.id, "operator": r.what, "name": r.name, "class": r.class, "bytes": r.raw,
+            "packed": r.packed,
         })).collect::<Vec<_>>(),
         "classes": classes.iter().map(|(c, (raw, packed, n))| (c.to_string(), serde_json::json!({
             "count": n, "bytes": raw, "packed": packed,

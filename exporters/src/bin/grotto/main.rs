@@ -13,9 +13,10 @@ mod progress;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 
 use grotto_exporters::{CubeLayout, ImageFormat, VolumeLayout};
+use grotto_runtime::Limits;
 
 /// A user error: one line, already naming the file it concerns.
 #[derive(Debug)]
@@ -29,6 +30,12 @@ impl CliError {
 
 impl From<grotto_exporters::ExportError> for CliError {
     fn from(e: grotto_exporters::ExportError) -> Self {
+        CliError(e.to_string())
+    }
+}
+
+impl From<grotto_graph::ProjectError> for CliError {
+    fn from(e: grotto_graph::ProjectError) -> Self {
         CliError(e.to_string())
     }
 }
@@ -112,6 +119,75 @@ impl Layout {
     }
 }
 
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum LimitsArg {
+    /// What a preview or an intro could want.
+    Default,
+    /// Larger, for offline (batch) renders.
+    Batch,
+}
+
+/// The resource limits a program must fit (checked before it runs), for every command that
+/// compiles, validates or runs one.
+#[derive(clap::Args, Debug, Clone)]
+pub struct LimitArgs {
+    /// Resource limits: `default` bounds a run to what a preview or an intro could want,
+    /// `batch` allows long offline runs (figures below).
+    #[arg(long, value_enum, default_value = "default")]
+    limits: LimitsArg,
+    /// Most work a program may need (fuel: output samples × work per sample), instead of the
+    /// preset's.
+    #[arg(long, value_name = "N")]
+    max_fuel: Option<u64>,
+    /// Most memory a program may hold at once, in MiB, instead of the preset's.
+    #[arg(long, value_name = "MIB")]
+    max_memory: Option<u64>,
+}
+
+impl LimitArgs {
+    pub fn limits(&self) -> Result<Limits> {
+        let mut limits = match self.limits {
+            LimitsArg::Default => Limits::default(),
+            LimitsArg::Batch => Limits::batch(),
+        };
+        if let Some(fuel) = self.max_fuel {
+            if fuel == 0 {
+                return Err(CliError("--max-fuel: must be at least 1".into()));
+            }
+            limits.max_fuel = fuel;
+        }
+        if let Some(mib) = self.max_memory {
+            limits.max_bytes = mib
+                .checked_mul(1 << 20)
+                .filter(|b| *b > 0)
+                .ok_or_else(|| {
+                    CliError(format!("--max-memory {mib}: must be 1 to {} MiB", u64::MAX >> 20))
+                })?;
+        }
+        Ok(limits)
+    }
+}
+
+/// The figures of the presets, for `--help`.
+fn limits_help() -> String {
+    let line = |name: &str, l: &Limits| {
+        format!(
+            "  {name:<8} fuel {}, memory {} MiB, sizes up to {}×{}×{}, programs up to {} bytes",
+            l.max_fuel,
+            l.max_bytes >> 20,
+            l.max_width,
+            l.max_height,
+            l.max_depth,
+            l.max_program_bytes
+        )
+    };
+    format!(
+        "Limits (--limits; a program over them is refused before it runs):\n{}\n{}",
+        line("default", &Limits::default()),
+        line("batch", &Limits::batch())
+    )
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Compile a project to bytecode and print its size, raw and packed.
@@ -124,6 +200,10 @@ enum Command {
         /// Print a machine-readable summary.
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[command(flatten)]
+        force: Force,
     },
     /// Run bytecode with the runtime alone and write every output: 16-bit PNGs for textures,
     /// one PNG per slice for 3D textures, six faces for cube maps, .glb for meshes.
@@ -140,6 +220,10 @@ enum Command {
         layout: Layout,
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[command(flatten)]
+        force: Force,
     },
     /// Compile a project, run it and export its outputs under their names.
     Render {
@@ -164,11 +248,17 @@ enum Command {
         layout: Layout,
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[command(flatten)]
+        force: Force,
     },
     /// Print the text disassembly of a program.
     Disasm {
         /// The program (.gbc).
         program: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// Print bytes per node (raw and packed), per operator class and in total, and each
     /// output's size and triangle count.
@@ -180,6 +270,8 @@ enum Command {
         no_run: bool,
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// Write a C header with the program as a byte array and its size.
     ExportC {
@@ -188,9 +280,13 @@ enum Command {
         /// The header to write (.h).
         #[arg(short, long)]
         output: PathBuf,
-        /// The array's name (default: the program's file stem).
+        /// The array's name, a C identifier (default: made from the program's file stem).
         #[arg(long)]
         name: Option<String>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[command(flatten)]
+        force: Force,
     },
     /// Write a Rust snippet with the program as a static byte array.
     ExportRust {
@@ -199,10 +295,22 @@ enum Command {
         /// The file to write (.rs).
         #[arg(short, long)]
         output: PathBuf,
-        /// The static's name (default: the program's file stem).
+        /// The static's name, an identifier (default: made from the program's file stem).
         #[arg(long)]
         name: Option<String>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[command(flatten)]
+        force: Force,
     },
+}
+
+/// Whether existing projects may be overwritten.
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub struct Force {
+    /// Overwrite output files that are Grotto projects (an input is never overwritten).
+    #[arg(long)]
+    force: bool,
 }
 
 fn threads(n: Option<usize>) -> Result<usize> {
@@ -219,14 +327,28 @@ fn dispatch(cli: Cli) -> Result<()> {
             project,
             output,
             json,
-        } => commands::compile(&project, &output, json),
+            limits,
+            force,
+        } => commands::compile(&project, &output, json, &limits.limits()?, force.force),
         Command::Run {
             program,
             out,
             threads: t,
             layout,
             json,
-        } => commands::run(&program, &out, threads(t)?, &layout, json),
+            limits,
+            force,
+        } => commands::run(
+            &program,
+            &commands::RunArgs {
+                out,
+                threads: threads(t)?,
+                layout,
+                json,
+                limits: limits.limits()?,
+                force: force.force,
+            },
+        ),
         Command::Render {
             project,
             out,
@@ -236,6 +358,8 @@ fn dispatch(cli: Cli) -> Result<()> {
             mesh_texture,
             layout,
             json,
+            limits,
+            force,
         } => commands::render(
             &project,
             &commands::RenderArgs {
@@ -246,24 +370,45 @@ fn dispatch(cli: Cli) -> Result<()> {
                 mesh_texture,
                 layout,
                 json,
+                limits: limits.limits()?,
+                force: force.force,
             },
         ),
-        Command::Disasm { program } => commands::disasm(&program),
+        Command::Disasm { program, limits } => commands::disasm(&program, &limits.limits()?),
         Command::Info {
             input,
             no_run,
             json,
-        } => info::info(&input, !no_run, json),
+            limits,
+        } => info::info(&input, !no_run, json, &limits.limits()?),
         Command::ExportC {
             program,
             output,
             name,
-        } => commands::export_source(&program, &output, name, commands::Language::C),
+            limits,
+            force,
+        } => commands::export_source(
+            &program,
+            &output,
+            name,
+            commands::Language::C,
+            &limits.limits()?,
+            force.force,
+        ),
         Command::ExportRust {
             program,
             output,
             name,
-        } => commands::export_source(&program, &output, name, commands::Language::Rust),
+            limits,
+            force,
+        } => commands::export_source(
+            &program,
+            &output,
+            name,
+            commands::Language::Rust,
+            &limits.limits()?,
+            force.force,
+        ),
     }
 }
 
@@ -271,7 +416,14 @@ fn main() -> ExitCode {
     std::panic::set_hook(Box::new(|info| {
         eprintln!("grotto: internal error (a bug; please report it): {info}");
     }));
-    let cli = match Cli::try_parse() {
+    let mut command = Cli::command().after_long_help(limits_help());
+    for name in ["compile", "run", "render", "disasm", "info", "export-c", "export-rust"] {
+        command = command.mut_subcommand(name, |c| c.after_long_help(limits_help()));
+    }
+    let cli = match command
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m))
+    {
         Ok(cli) => cli,
         Err(e) => {
             use clap::error::ErrorKind;
