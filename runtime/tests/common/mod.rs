@@ -6,6 +6,8 @@
 
 use std::path::{Path, PathBuf};
 
+use grotto_runtime::encode::ParamValue;
+use grotto_runtime::ops::{InputDef, ParamDefault};
 use grotto_runtime::{
     Encoder, Executor, Kind, Limits, OPS, OpDef, Program, ValidatedProgram, Value,
 };
@@ -14,10 +16,65 @@ use grotto_runtime::{
 pub struct Golden {
     pub name: String,
     pub bytes: Vec<u8>,
+    /// Each value the operator consumes, as a program of its own (none for generators).
+    pub inputs: Vec<Vec<u8>>,
 }
 
 /// Generators that feed the inputs of non-generator operators: input `k` gets `FIXTURES[k]`.
 pub const FIXTURES: [&str; 3] = ["perlin", "voronoi", "midpoint"];
+
+/// Golden parameters for operators whose defaults leave their input as it is (remap 0..1 onto
+/// 0..1, clamp to 0..1, extract R of grey, blend at full opacity without alpha): a golden of an
+/// identity would test nothing. `goldens::no_golden_equals_its_input` keeps this list complete.
+pub const GOLDEN_PARAMS: &[(&str, &[(&str, f32)])] = &[
+    (
+        "remap",
+        &[
+            ("in_min", 0.25),
+            ("in_max", 0.75),
+            ("out_min", 1.0),
+            ("out_max", -0.5),
+        ],
+    ),
+    ("clamp", &[("min", 0.25), ("max", 0.5)]),
+    // Luma (choice 4) of a colour input: every channel weighs in.
+    ("extract", &[("channel", 4.0)]),
+    ("blend", &[("opacity", 0.5)]),
+];
+
+/// Operators whose golden input is a colour field (`compose` of the fixtures and white noise as
+/// alpha), so they see four different channels.
+pub const COLOUR_INPUTS: &[&str] = &["extract"];
+
+/// The golden parameters of `def` (defaults, with [`GOLDEN_PARAMS`] applied), written.
+fn golden_op(e: &mut Encoder, def: &OpDef, present: u8) {
+    let Some((_, overrides)) = GOLDEN_PARAMS.iter().find(|(n, _)| *n == def.name) else {
+        e.op_defaults(def, present).unwrap();
+        return;
+    };
+    let values: Vec<ParamValue<'_>> = def
+        .params
+        .iter()
+        .map(|p| {
+            let ParamDefault::Num(default) = p.default else {
+                panic!("{}: golden overrides are for numeric parameters", def.name)
+            };
+            let value = overrides
+                .iter()
+                .find(|(n, _)| *n == p.name)
+                .map_or(default, |(_, v)| *v);
+            ParamValue::Num(value)
+        })
+        .collect();
+    for (name, _) in *overrides {
+        assert!(
+            def.params.iter().any(|p| p.name == *name),
+            "{}: no parameter {name}",
+            def.name
+        );
+    }
+    e.op(def, present, &values).unwrap();
+}
 
 pub fn op(name: &str) -> &'static OpDef {
     grotto_runtime::ops::by_name(name).unwrap_or_else(|| panic!("no operator {name}"))
@@ -47,6 +104,7 @@ pub fn goldens() -> Vec<Golden> {
                 out.push(Golden {
                     name: format!("{}{suffix}", def.name),
                     bytes: e.finish(),
+                    inputs: Vec::new(),
                 });
             }
             continue;
@@ -63,44 +121,87 @@ pub fn goldens() -> Vec<Golden> {
         for (dims, size) in sizes {
             let bytes = with_fixtures(def, *dims, *size);
             if Program::load(&bytes, &Limits::default()).is_ok() {
-                accepted = Some(bytes);
+                accepted = Some((bytes, fixtures_alone(def, *dims, *size)));
                 break;
             }
         }
-        let bytes = accepted.unwrap_or_else(|| panic!("{}: no fixture size validates", def.name));
+        let (bytes, inputs) =
+            accepted.unwrap_or_else(|| panic!("{}: no fixture size validates", def.name));
         out.push(Golden {
             name: def.name.to_string(),
             bytes,
+            inputs,
         });
     }
     out
 }
 
-/// `def` at its defaults, its inputs fed by fixtures at the given size.
+/// Whether the golden of an operator feeds its input `k`: every required input, and every other
+/// optional one, so presence bits are exercised.
+fn uses_input(k: usize, input: &InputDef) -> bool {
+    !input.optional || k % 2 == 0
+}
+
+/// Writes the fixture that feeds input `k` of `def`.
+fn write_fixture(e: &mut Encoder, def: &OpDef, k: usize, input: &InputDef) {
+    if input.kind == Kind::Field && COLOUR_INPUTS.contains(&def.name) {
+        colour_fixture(e);
+        return;
+    }
+    let fixture = match input.kind {
+        Kind::Cube => "sky",
+        Kind::Field => FIXTURES[k % FIXTURES.len()],
+        Kind::Mesh => MESH_FIXTURE,
+    };
+    e.op_defaults(op(fixture), 0).unwrap();
+}
+
+/// `def` with its golden parameters, its inputs fed by fixtures at the given size.
 fn with_fixtures(def: &OpDef, dims: u8, size: [u32; 3]) -> Vec<u8> {
     let mut e = Encoder::new();
     e.size(dims, size);
     let mut present = 0u8;
     let mut optional = 0;
     for (k, input) in def.inputs.iter().enumerate() {
-        // Optional inputs: the golden uses every other one, so presence bits are exercised.
         if input.optional {
             optional += 1;
-            if k % 2 == 1 {
-                continue;
-            }
+        }
+        if !uses_input(k, input) {
+            continue;
+        }
+        if input.optional {
             present |= 1 << (optional - 1);
         }
-        let fixture = match input.kind {
-            Kind::Cube => "sky",
-            Kind::Field => FIXTURES[k % FIXTURES.len()],
-            Kind::Mesh => MESH_FIXTURE,
-        };
-        e.op_defaults(op(fixture), 0).unwrap();
+        write_fixture(&mut e, def, k, input);
     }
-    e.op_defaults(def, present).unwrap();
+    golden_op(&mut e, def, present);
     e.output();
     e.finish()
+}
+
+/// Each fixture [`with_fixtures`] feeds `def`, as a program of its own.
+fn fixtures_alone(def: &OpDef, dims: u8, size: [u32; 3]) -> Vec<Vec<u8>> {
+    def.inputs
+        .iter()
+        .enumerate()
+        .filter(|(k, input)| uses_input(*k, input))
+        .map(|(k, input)| {
+            let mut e = Encoder::new();
+            e.size(dims, size);
+            write_fixture(&mut e, def, k, input);
+            e.output();
+            e.finish()
+        })
+        .collect()
+}
+
+/// An RGBA field of four different greys: the fixtures as red, green and blue, white noise as
+/// alpha.
+fn colour_fixture(e: &mut Encoder) {
+    for name in FIXTURES.iter().copied().chain(["white_noise"]) {
+        e.op_defaults(op(name), 0).unwrap();
+    }
+    e.op_defaults(op("compose"), 0b1111).unwrap();
 }
 
 /// The generator that feeds mesh inputs (none of the operators takes a mesh yet).

@@ -298,20 +298,59 @@ fn a_blurred_constant_is_the_constant_end_to_end() {
     }
 }
 
-/// Pictures to look at: blurred white noise (1 and 3 passes, grey and colour), edges of a
-/// blurred noise.
+fn mean_and_deviation(values: &[f32]) -> (f64, f64) {
+    let n = values.len() as f64;
+    let mean = values.iter().map(|v| f64::from(*v)).sum::<f64>() / n;
+    let var = values
+        .iter()
+        .map(|v| (f64::from(*v) - mean).powi(2))
+        .sum::<f64>()
+        / n;
+    (mean, var.sqrt())
+}
+
+/// What the pictures of blurred noise show, checked (set `GROTTO_PNG=1` to look at them:
+/// blurred white noise, 1 and 3 passes, grey and colour, and the edges of a blurred noise):
+/// a box blur keeps the mean (its weights sum to 1 and it wraps), each pass smooths more, colour
+/// channels blur independently, and edges grow with contrast.
 #[test]
-fn pictures() {
+fn blurred_noise_keeps_its_mean_smooths_per_pass_and_edges_follow_contrast() {
     let grey = noise(Shape::d2(256, 256, 1), 7);
     save_png("noise", &grey);
-    save_png("blur1", &apply(BLUR, &[0.02, 1.0], &[&grey], 2));
+    let once = apply(BLUR, &[0.02, 1.0], &[&grey], 2);
+    save_png("blur1", &once);
     let smooth = apply(BLUR, &[0.02, 3.0], &[&grey], 2);
     save_png("blur3", &smooth);
+    let (m0, d0) = mean_and_deviation(grey.data());
+    let (m1, d1) = mean_and_deviation(once.data());
+    let (m3, d3) = mean_and_deviation(smooth.data());
+    for m in [m1, m3] {
+        assert!((m - m0).abs() < 1e-4, "the mean moved: {m0} → {m}");
+    }
+    assert!(d0 > 2.0 * d1 && d1 > d3 && d3 > 0.0, "deviations {d0} {d1} {d3}");
+
     let colour = noise(Shape::d2(256, 256, 4), 8);
-    save_png("blur_rgba", &apply(BLUR, &[0.05, 3.0], &[&colour], 2));
-    // Stretch the blurred noise's contrast so its edges show.
+    let blurred = apply(BLUR, &[0.05, 3.0], &[&colour], 2);
+    save_png("blur_rgba", &blurred);
+    for c in 0..4 {
+        let channel = from_fn(Shape::d2(256, 256, 1), |x, y, _, _| {
+            colour.at(x as i64, y as i64, 0, c)
+        });
+        let alone = apply(BLUR, &[0.05, 3.0], &[&channel], 2);
+        for (i, v) in alone.data().iter().enumerate() {
+            let w = blurred.data()[i * 4 + c];
+            assert!((v - w).abs() < 1e-5, "channel {c} sample {i}: {v} alone, {w} in colour");
+        }
+    }
+
+    // Stretch the blurred noise's contrast so its edges show: 8× the contrast, stronger edges.
     let wide = from_fn(smooth.shape(), |x, y, _, _| {
         (smooth.at(x as i64, y as i64, 0, 0) - 0.5) * 8.0 + 0.5
     });
-    save_png("edges", &apply(EDGES, &[1.0], &[&wide], 2));
+    let edges_wide = apply(EDGES, &[1.0], &[&wide], 2);
+    save_png("edges", &edges_wide);
+    let edges_smooth = apply(EDGES, &[1.0], &[&smooth], 2);
+    let (e_wide, _) = mean_and_deviation(edges_wide.data());
+    let (e_smooth, _) = mean_and_deviation(edges_smooth.data());
+    assert!(e_smooth > 0.0 && e_wide > 2.0 * e_smooth, "edges {e_smooth} → {e_wide}");
 }
