@@ -66,6 +66,10 @@ pub struct Canvas {
     pin_labels: HashMap<(NodeId, bool, usize), Pos2>,
     /// Frames left in which "frame all" is applied again, once real node sizes are known.
     frame_frames: u8,
+    /// Snarl ids in the order snarl drew them last frame.
+    drawn: Vec<SnarlId>,
+    /// Nodes put into the snarl together whose draw order is still snarl's hash order.
+    unordered: BTreeSet<NodeId>,
 }
 
 impl std::fmt::Debug for Canvas {
@@ -90,6 +94,8 @@ impl Default for Canvas {
             menu: AddMenu::new(Filter::All),
             pin_labels: HashMap::new(),
             frame_frames: 2,
+            drawn: Vec::new(),
+            unordered: BTreeSet::new(),
         }
     }
 }
@@ -135,6 +141,7 @@ impl Canvas {
                 None => {
                     let s = self.snarl.insert_node(pos, *id);
                     self.ids.insert(*id, s);
+                    self.unordered.insert(*id);
                 }
             }
         }
@@ -236,7 +243,9 @@ impl Canvas {
             node_rects: &mut self.node_rects,
             menu: &mut self.menu,
             pin_labels: &mut self.pin_labels,
+            drawn: &mut self.drawn,
         };
+        viewer.drawn.clear();
         let style = SnarlStyle {
             collapsible: Some(false),
             ..SnarlStyle::new()
@@ -246,6 +255,7 @@ impl Canvas {
             .style(style)
             .show(&mut self.snarl, &mut viewer, ui);
         self.to_global = viewer.to_global;
+        self.order_new_nodes(graph);
         self.follow_taken_wires(graph, &mut out);
         // Finished drags become one undo step.
         let dragging = ui.ctx().input(|i| i.pointer.any_down());
@@ -267,6 +277,63 @@ impl Canvas {
             }
         }
         out
+    }
+
+    /// Makes the draw order of nodes that entered the snarl together deterministic.
+    ///
+    /// Snarl draws nodes in a list kept in egui's memory, appending new ones in the order of a
+    /// randomly seeded hash set, so two stacked nodes of a file drew in either order from one run
+    /// to the next (the main-window snapshot needed 1500 pixels of slack for it). The list itself
+    /// is private to snarl, but the order it drew in is seen here (`final_node_rect` runs per node
+    /// in draw order): after the first frame of a batch, its graph nodes are dealt back onto the
+    /// same snarl slots in graph id order, so the lower id is drawn first, below. Slots keep their
+    /// place in snarl's list; only which graph node each one shows changes, before anyone could
+    /// have selected or dragged it. A node brought to the top by a click stays snarl's business,
+    /// and is deterministic.
+    fn order_new_nodes(&mut self, graph: &Graph) {
+        if self.unordered.is_empty() {
+            return;
+        }
+        // Slots of the batch in the order they were drawn, and the batch's ids in id order.
+        let slots: Vec<SnarlId> = self
+            .drawn
+            .iter()
+            .copied()
+            .filter(|s| {
+                self.snarl
+                    .get_node(*s)
+                    .is_some_and(|id| self.unordered.contains(id))
+            })
+            .collect();
+        let ids: Vec<NodeId> = std::mem::take(&mut self.unordered)
+            .into_iter()
+            .filter(|id| self.ids.contains_key(id))
+            .collect();
+        if slots.len() != ids.len() {
+            // Not every node of the batch was drawn (a discarded frame): try again next frame.
+            self.unordered = ids.into_iter().collect();
+            return;
+        }
+        let mut moved = false;
+        for (slot, id) in slots.iter().zip(&ids) {
+            if self.snarl.get_node(*slot) == Some(id) {
+                continue;
+            }
+            moved = true;
+            if let Some(info) = self.snarl.get_node_info_mut(*slot) {
+                info.value = *id;
+                if let Some(node) = graph.nodes.get(id) {
+                    info.pos = pos2(node.pos[0], node.pos[1]);
+                }
+            }
+            self.ids.insert(*id, *slot);
+        }
+        if moved {
+            // Wires follow their nodes' new slots.
+            self.synced = None;
+            self.sync(graph, u64::MAX);
+            self.synced = None;
+        }
     }
 
     /// Ctrl+drag from a connected input takes its wires off inside snarl, without telling the
@@ -334,6 +401,8 @@ struct GraphViewer<'a> {
     node_rects: &'a mut HashMap<NodeId, Rect>,
     menu: &'a mut AddMenu,
     pin_labels: &'a mut HashMap<(NodeId, bool, usize), Pos2>,
+    /// Snarl ids as they are drawn.
+    drawn: &'a mut Vec<SnarlId>,
 }
 
 impl GraphViewer<'_> {
@@ -607,6 +676,7 @@ impl SnarlViewer<NodeId> for GraphViewer<'_> {
         if let Some(id) = snarl.get_node(node) {
             self.node_rects.insert(*id, rect);
         }
+        self.drawn.push(node);
     }
 
     fn connect(&mut self, from: &OutPin, to: &InPin, snarl: &mut Snarl<NodeId>) {
@@ -753,5 +823,65 @@ impl SnarlViewer<NodeId> for GraphViewer<'_> {
             *to_global = TSTransform::new(translation, scale);
         }
         self.to_global = *to_global;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)] // reason: tests
+
+    use super::*;
+
+    /// Nodes of one batch (a file, a paste) draw in graph id order, whatever order snarl's
+    /// randomly seeded hash set gave them: the lower id first, so below.
+    #[test]
+    fn nodes_that_arrive_together_draw_in_id_order() {
+        let mut graph = Graph::new();
+        // Twelve nodes stacked on top of each other, linked in a chain: 12! orders, one right.
+        let mut previous = None;
+        for i in 0..12 {
+            let id = graph.add(Node::new(if i == 0 { "perlin" } else { "invert" }).at(
+                (i % 3) as f32 * 20.0,
+                (i % 4) as f32 * 15.0,
+            ));
+            if let Some(p) = previous {
+                graph.connect(p, id, 0);
+            }
+            previous = Some(id);
+        }
+        let feedback = Feedback::default();
+        let mut canvas = Canvas::default();
+        let mut harness = egui_kittest::Harness::builder()
+            .with_size(vec2(800.0, 600.0))
+            .build_ui(move |ui| {
+                canvas.sync(&graph, 1);
+                canvas.show(ui, &graph, &feedback);
+                let order: Vec<NodeId> = canvas
+                    .drawn
+                    .iter()
+                    .filter_map(|s| canvas.snarl.get_node(*s).copied())
+                    .collect();
+                let wires: BTreeSet<(NodeId, NodeId)> = canvas
+                    .snarl
+                    .wires()
+                    .filter_map(|(o, i)| {
+                        Some((*canvas.snarl.get_node(o.node)?, *canvas.snarl.get_node(i.node)?))
+                    })
+                    .collect();
+                ui.ctx()
+                    .data_mut(|d| d.insert_temp(Id::new("order"), (order, wires)));
+            });
+        for _ in 0..4 {
+            harness.step();
+        }
+        let (order, wires): (Vec<NodeId>, BTreeSet<(NodeId, NodeId)>) = harness
+            .ctx
+            .data(|d| d.get_temp(Id::new("order")))
+            .unwrap();
+        let ids: Vec<NodeId> = (1..=12).map(NodeId).collect();
+        assert_eq!(order, ids, "drawn in id order");
+        let chain: BTreeSet<(NodeId, NodeId)> =
+            (1..12).map(|i| (NodeId(i), NodeId(i + 1))).collect();
+        assert_eq!(wires, chain, "wires follow their nodes");
     }
 }

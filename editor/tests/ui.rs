@@ -159,15 +159,13 @@ fn main_window_snapshot() {
     let mut h = harness(EditorApp::starter());
     settle(&mut h);
     steady(&mut h);
-    // 1500 of the 1,024,000 pixels may differ: under load the canvas sometimes draws two
-    // stacked nodes in the other order, so the upper one's shadow falls on or under the lower
-    // one's title bar (400–730 pixels in a strip 9 rows high; seen in CI and reproduced by
-    // running the test with both cores busy).
+    // The canvas draws nodes that arrive together in id order (canvas.rs, `order_new_nodes`), so
+    // the picture no longer depends on a hash seed; what is left is anti-aliasing (the default
+    // per-pixel threshold) and lavapipe's differences between CPUs (a few pixels, as in the 3D
+    // tests). It was 1500 pixels at threshold 1.5 for the draw-order flake.
     h.snapshot_options(
         "main_window",
-        &egui_kittest::SnapshotOptions::new()
-            .threshold(1.5)
-            .max_failed_pixels(1500),
+        &egui_kittest::SnapshotOptions::new().max_failed_pixels(8),
     );
 }
 
