@@ -316,6 +316,12 @@ fn bad_arguments_are_user_errors() {
         &grotto(&[&"render", &rock, &"--out", &out, &"--mesh-texture", &"nope"]),
         &["rock.json", "nope"],
     );
+    let cave = root().join("samples/cave.json");
+    user_error(
+        &grotto(&[&"render", &cave, &"--out", &out, &"--mesh-texture", &"density"]),
+        &["cave.json", "\"density\" is not a 1D or 2D texture"],
+    );
+    assert!(!out.exists(), "refused before anything ran or was written");
     let o = grotto(&[&"render", &rock, &"--out", &out, &"--format", &"jpeg"]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let o = grotto(&[&"frobnicate"]);

@@ -403,15 +403,28 @@ pub fn render(path: &Path, args: &RenderArgs) -> Result<()> {
     let compiled = compile_graph(path, &graph, &args.limits)?;
     let mesh_texture = match &args.mesh_texture {
         None => None,
-        Some(name) => Some(
-            graph
+        Some(name) => {
+            let index = graph
                 .outputs
                 .iter()
                 .position(|o| &o.name == name)
                 .ok_or_else(|| {
                     CliError::at(path, format!("--mesh-texture: no output named \"{name}\""))
-                })?,
-        ),
+                })?;
+            // Refused before anything runs: only a 1D or 2D texture is one image.
+            let flat = compiled
+                .program
+                .outputs()
+                .get(index)
+                .is_some_and(|t| t.kind == Kind::Field && t.shape.dims <= 2);
+            if !flat {
+                return Err(CliError::at(
+                    path,
+                    format!("--mesh-texture: output \"{name}\" is not a 1D or 2D texture"),
+                ));
+            }
+            Some(index)
+        }
     };
     let mut options = ExportOptions {
         texture: TextureOptions {
