@@ -840,10 +840,10 @@ mod tests {
         // Twelve nodes stacked on top of each other, linked in a chain: 12! orders, one right.
         let mut previous = None;
         for i in 0..12 {
-            let id = graph.add(Node::new(if i == 0 { "perlin" } else { "invert" }).at(
-                (i % 3) as f32 * 20.0,
-                (i % 4) as f32 * 15.0,
-            ));
+            let id = graph.add(
+                Node::new(if i == 0 { "perlin" } else { "invert" })
+                    .at((i % 3) as f32 * 20.0, (i % 4) as f32 * 15.0),
+            );
             if let Some(p) = previous {
                 graph.connect(p, id, 0);
             }
@@ -865,7 +865,10 @@ mod tests {
                     .snarl
                     .wires()
                     .filter_map(|(o, i)| {
-                        Some((*canvas.snarl.get_node(o.node)?, *canvas.snarl.get_node(i.node)?))
+                        Some((
+                            *canvas.snarl.get_node(o.node)?,
+                            *canvas.snarl.get_node(i.node)?,
+                        ))
                     })
                     .collect();
                 ui.ctx()
@@ -874,10 +877,8 @@ mod tests {
         for _ in 0..4 {
             harness.step();
         }
-        let (order, wires): (Vec<NodeId>, BTreeSet<(NodeId, NodeId)>) = harness
-            .ctx
-            .data(|d| d.get_temp(Id::new("order")))
-            .unwrap();
+        let (order, wires): (Vec<NodeId>, BTreeSet<(NodeId, NodeId)>) =
+            harness.ctx.data(|d| d.get_temp(Id::new("order"))).unwrap();
         let ids: Vec<NodeId> = (1..=12).map(NodeId).collect();
         assert_eq!(order, ids, "drawn in id order");
         let chain: BTreeSet<(NodeId, NodeId)> =

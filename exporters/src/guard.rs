@@ -117,14 +117,28 @@ mod tests {
         std::fs::write(&plain_json, b"{\"format\": \"something else\"}").unwrap();
         for force in [false, true] {
             let g = Guard::new(&[&input], force);
-            for same in [input.clone(), dir.join("sub/../p.json"), dir.join("./p.json")] {
+            for same in [
+                input.clone(),
+                dir.join("sub/../p.json"),
+                dir.join("./p.json"),
+            ] {
                 let e = g.check(&same).unwrap_err();
                 assert!(
-                    matches!(e, ExportError::Refused { reason: Refusal::IsInput { .. }, .. }),
+                    matches!(
+                        e,
+                        ExportError::Refused {
+                            reason: Refusal::IsInput { .. },
+                            ..
+                        }
+                    ),
                     "{e}"
                 );
             }
-            assert_eq!(g.check(&other).is_ok(), force, "a project is kept unless forced");
+            assert_eq!(
+                g.check(&other).is_ok(),
+                force,
+                "a project is kept unless forced"
+            );
             g.check(&image).unwrap();
             g.check(&plain_json).unwrap();
             g.check(&dir.join("new.gbc")).unwrap();

@@ -9,17 +9,101 @@
 
 /// Keywords of C (C89 to C23) and C++ (to C++23): an identifier may not be one of them.
 const KEYWORDS: &[&str] = &[
-    "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break",
-    "case", "catch", "char", "char16_t", "char32_t", "char8_t", "class", "co_await", "co_return",
-    "co_yield", "compl", "concept", "const", "const_cast", "consteval", "constexpr", "constinit",
-    "continue", "decltype", "default", "delete", "do", "double", "dynamic_cast", "else", "enum",
-    "explicit", "export", "extern", "false", "float", "for", "friend", "goto", "if", "inline",
-    "int", "long", "mutable", "namespace", "new", "noexcept", "not", "not_eq", "nullptr",
-    "operator", "or", "or_eq", "private", "protected", "public", "register", "reinterpret_cast",
-    "requires", "restrict", "return", "short", "signed", "sizeof", "static", "static_assert",
-    "static_cast", "struct", "switch", "template", "this", "thread_local", "throw", "true", "try",
-    "typedef", "typeid", "typename", "typeof", "typeof_unqual", "union", "unsigned", "using",
-    "virtual", "void", "volatile", "wchar_t", "while", "xor", "xor_eq",
+    "alignas",
+    "alignof",
+    "and",
+    "and_eq",
+    "asm",
+    "auto",
+    "bitand",
+    "bitor",
+    "bool",
+    "break",
+    "case",
+    "catch",
+    "char",
+    "char16_t",
+    "char32_t",
+    "char8_t",
+    "class",
+    "co_await",
+    "co_return",
+    "co_yield",
+    "compl",
+    "concept",
+    "const",
+    "const_cast",
+    "consteval",
+    "constexpr",
+    "constinit",
+    "continue",
+    "decltype",
+    "default",
+    "delete",
+    "do",
+    "double",
+    "dynamic_cast",
+    "else",
+    "enum",
+    "explicit",
+    "export",
+    "extern",
+    "false",
+    "float",
+    "for",
+    "friend",
+    "goto",
+    "if",
+    "inline",
+    "int",
+    "long",
+    "mutable",
+    "namespace",
+    "new",
+    "noexcept",
+    "not",
+    "not_eq",
+    "nullptr",
+    "operator",
+    "or",
+    "or_eq",
+    "private",
+    "protected",
+    "public",
+    "register",
+    "reinterpret_cast",
+    "requires",
+    "restrict",
+    "return",
+    "short",
+    "signed",
+    "sizeof",
+    "static",
+    "static_assert",
+    "static_cast",
+    "struct",
+    "switch",
+    "template",
+    "this",
+    "thread_local",
+    "throw",
+    "true",
+    "try",
+    "typedef",
+    "typeid",
+    "typename",
+    "typeof",
+    "typeof_unqual",
+    "union",
+    "unsigned",
+    "using",
+    "virtual",
+    "void",
+    "volatile",
+    "wchar_t",
+    "while",
+    "xor",
+    "xor_eq",
 ];
 
 /// Why a name given for the array cannot be used.
@@ -29,7 +113,9 @@ pub enum NameError {
     Empty,
     #[error("\"{name}\" has '{ch}', but a C identifier has only letters, digits and _")]
     Character { name: String, ch: char },
-    #[error("\"{name}\" must start with a letter (C reserves names starting with _ or a digit is not one)")]
+    #[error(
+        "\"{name}\" must start with a letter (C reserves names starting with _ or a digit is not one)"
+    )]
     Start { name: String },
     #[error("\"{name}\" is a C or C++ keyword")]
     Keyword { name: String },
@@ -137,7 +223,9 @@ mod tests {
         assert_eq!(identifier("Static"), "grotto_Static");
         assert_eq!(identifier("__x"), "grotto_x");
         assert_eq!(identifier("_Bool"), "grotto_Bool");
-        for name in ["rock", "3d", "", "int", "__init", "a b", "été", "class", "_"] {
+        for name in [
+            "rock", "3d", "", "int", "__init", "a b", "été", "class", "_",
+        ] {
             let id = identifier(name);
             assert_eq!(check(&id), Ok(()), "{name:?} → {id:?}");
             assert_eq!(identifier(&id), id, "a valid name is kept");
@@ -147,7 +235,10 @@ mod tests {
     #[test]
     fn given_names_are_refused_with_the_reason() {
         assert_eq!(check(""), Err(NameError::Empty));
-        assert!(matches!(check("my prog"), Err(NameError::Character { ch: ' ', .. })));
+        assert!(matches!(
+            check("my prog"),
+            Err(NameError::Character { ch: ' ', .. })
+        ));
         assert!(matches!(check("_x"), Err(NameError::Start { .. })));
         assert!(matches!(check("9lives"), Err(NameError::Start { .. })));
         assert!(matches!(check("int"), Err(NameError::Keyword { .. })));

@@ -198,7 +198,12 @@ mod tests {
         assert_eq!(file_stem("  "), "output");
         let grey = ValueType::field(Shape::d2(4, 4, 1));
         let plan = planned(
-            &[("rock", grey), ("Rock", grey), ("rock", grey), ("x/y", grey)],
+            &[
+                ("rock", grey),
+                ("Rock", grey),
+                ("rock", grey),
+                ("x/y", grey),
+            ],
             &ExportOptions::default(),
         );
         let stems: Vec<&str> = plan.iter().map(|p| p.stem.as_str()).collect();
@@ -286,10 +291,18 @@ mod tests {
                 let written = export_value(value, &stem, &options).unwrap();
                 let plan = planned_files(&value.value_type(), &stem, &options);
                 assert!(!written.is_empty());
-                assert_eq!(written[..], plan[..written.len()], "{:?}", value.value_type());
+                assert_eq!(
+                    written[..],
+                    plan[..written.len()],
+                    "{:?}",
+                    value.value_type()
+                );
                 // Only a mesh without triangles leaves its planned .bin unwritten.
                 let empty_mesh = value.mesh().is_some_and(|m| m.indices.is_empty());
-                assert_eq!(written.len() == plan.len(), !(empty_mesh && mesh == Container::Separate));
+                assert_eq!(
+                    written.len() == plan.len(),
+                    !(empty_mesh && mesh == Container::Separate)
+                );
                 for f in &written {
                     std::fs::remove_file(f).unwrap();
                 }

@@ -156,7 +156,11 @@ fn create_temp(dir: &Path, name: &OsStr) -> io::Result<(PathBuf, File)> {
         let path = dir.join(file_name);
         // `create_new`: never opens (and so never truncates) an existing file, never follows a
         // link planted under the temporary name. New files get 0666 & !umask.
-        match fs::OpenOptions::new().write(true).create_new(true).open(&path) {
+        match fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+        {
             Ok(file) => return Ok((path, file)),
             Err(e) if e.kind() == io::ErrorKind::AlreadyExists => last = Some(e),
             Err(e) => return Err(e),
@@ -310,7 +314,13 @@ mod tests {
     #[test]
     fn temp_names_are_recognised_exactly() {
         assert_eq!(temp_pid(b"123-4.tmp"), Some(123));
-        for bad in [&b"123-4.tmpx"[..], b"-4.tmp", b"12a-4.tmp", b"123-.tmp", b"123.tmp"] {
+        for bad in [
+            &b"123-4.tmpx"[..],
+            b"-4.tmp",
+            b"12a-4.tmp",
+            b"123-.tmp",
+            b"123.tmp",
+        ] {
             assert_eq!(temp_pid(bad), None, "{}", String::from_utf8_lossy(bad));
         }
     }
@@ -370,7 +380,12 @@ mod tests {
         let link = d.join("link.json");
         std::os::unix::fs::symlink("real/project.json", &link).unwrap();
         write_atomic(&link, b"new").unwrap();
-        assert!(fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        assert!(
+            fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
         assert_eq!(fs::read_to_string(&target).unwrap(), "new");
         assert_eq!(
             fs::metadata(&target).unwrap().permissions().mode() & 0o777,
@@ -381,7 +396,12 @@ mod tests {
         let e = write_atomic(&dangling, b"x").unwrap_err();
         assert!(e.to_string().contains("does not exist"), "{e}");
         assert!(!d.join("real/nothing.json").exists());
-        assert!(fs::symlink_metadata(&dangling).unwrap().file_type().is_symlink());
+        assert!(
+            fs::symlink_metadata(&dangling)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
         assert_eq!(names(&d), ["dangling.json", "link.json", "real"]);
         assert_eq!(names(&d.join("real")), ["project.json"]);
         let _ = fs::remove_dir_all(&d);

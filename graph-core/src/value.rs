@@ -273,13 +273,15 @@ impl ParamValue {
                 })
                 .collect::<Option<Vec<_>>>()
                 .map(ParamValue::Stops),
-            Codec::Kernel => serde_json::from_str::<KernelText>(text).ok().map(|k| {
-                ParamValue::Kernel {
-                    dims: k.dims,
-                    taps: k.taps,
-                    weights: k.weights,
-                }
-            }),
+            Codec::Kernel => {
+                serde_json::from_str::<KernelText>(text)
+                    .ok()
+                    .map(|k| ParamValue::Kernel {
+                        dims: k.dims,
+                        taps: k.taps,
+                        weights: k.weights,
+                    })
+            }
             _ => serde_json::from_str::<f64>(text)
                 .ok()
                 .map(|v| ParamValue::Num(v as f32)),

@@ -344,7 +344,11 @@ fn size_map_adds_up() {
     for id in ids {
         assert!(m.nodes.contains_key(&id), "{id} has no size entry");
     }
-    assert_eq!(m.nodes, packed_by_prefixes(&c), "the streaming map is the definition's");
+    assert_eq!(
+        m.nodes,
+        packed_by_prefixes(&c),
+        "the streaming map is the definition's"
+    );
 }
 
 /// The size map by its definition: lzma-rs packs every prefix, each span is charged the growth.
@@ -372,7 +376,12 @@ fn every_samples_size_map_is_the_definitions() {
         }
         let g = project::load(&path).unwrap().graph;
         let c = compile(&g).unwrap();
-        assert_eq!(size_map(&c).nodes, packed_by_prefixes(&c), "{}", path.display());
+        assert_eq!(
+            size_map(&c).nodes,
+            packed_by_prefixes(&c),
+            "{}",
+            path.display()
+        );
         n += 1;
     }
     assert!(n >= 10, "{n} samples");

@@ -189,14 +189,23 @@ fn each_kind_of_bad_file_has_its_message() {
             good.replace("\"version\": 1", "\"version\": \"1\""),
             &["\"version\" must be a whole number"],
         ),
+        (good.replace("\"version\": 1,", ""), &["no \"version\""]),
         (
-            good.replace("\"version\": 1,", ""),
-            &["no \"version\""],
+            good.replace("\"version\": 1", "\"version\": 0"),
+            &["version 0 does not exist"],
         ),
-        (good.replace("\"version\": 1", "\"version\": 0"), &["version 0 does not exist"]),
-        (good.replace("\"id\": 2", "\"id\": 0"), &["f.json:", "node id 0 is not from 1"]),
-        (good.replace("\"id\": 2", "\"id\": 2.5"), &["node id 2.5 is not a whole number"]),
-        (good.replace("\"id\": 2", "\"id\": 1"), &["node id #1 appears twice"]),
+        (
+            good.replace("\"id\": 2", "\"id\": 0"),
+            &["f.json:", "node id 0 is not from 1"],
+        ),
+        (
+            good.replace("\"id\": 2", "\"id\": 2.5"),
+            &["node id 2.5 is not a whole number"],
+        ),
+        (
+            good.replace("\"id\": 2", "\"id\": 1"),
+            &["node id #1 appears twice"],
+        ),
         (
             good.replace("\"op\": \"voronoi\",", ""),
             &["f.json:", "a node without \"op\""],
@@ -209,8 +218,14 @@ fn each_kind_of_bad_file_has_its_message() {
             good.replacen("\"size\": [", "\"size\": [0, ", 1),
             &["\"size\" as 1 to 3 whole numbers"],
         ),
-        (good.replacen("\"nodes\": [", "\"nodes\": [[1, \"x\"], ", 1), &["expected a node"]),
-        (good.replace("\"nodes\"", "\"knots\""), &["no \"nodes\" list"]),
+        (
+            good.replacen("\"nodes\": [", "\"nodes\": [[1, \"x\"], ", 1),
+            &["expected a node"],
+        ),
+        (
+            good.replace("\"nodes\"", "\"knots\""),
+            &["no \"nodes\" list"],
+        ),
     ];
     for (text, needles) in &cases {
         let e = err(text);
@@ -230,8 +245,14 @@ fn links_must_fit_the_nodes() {
             "{{\"format\": \"grotto-project\", \"version\": 1, \"nodes\": [{{\"id\": 1, \"op\": \"perlin\"}}, {{\"id\": 2, \"op\": \"voronoi\"}}, {{\"id\": 3, \"op\": \"invert\"}}], \"links\": [{links}]}}"
         )
     };
-    let err = |links: &str| project::from_str(&doc(links), "l.json").unwrap_err().to_string();
-    let e = err("{\"from\": 1, \"to\": 3, \"input\": \"in\"}, {\"from\": 2, \"to\": 3, \"input\": \"in\"}");
+    let err = |links: &str| {
+        project::from_str(&doc(links), "l.json")
+            .unwrap_err()
+            .to_string()
+    };
+    let e = err(
+        "{\"from\": 1, \"to\": 3, \"input\": \"in\"}, {\"from\": 2, \"to\": 3, \"input\": \"in\"}",
+    );
     assert_eq!(
         e,
         "l.json: the 2nd link goes into node #3's input \"in\", which already has a link from node #1 (the 1st link); an input takes one link"
@@ -247,8 +268,11 @@ fn links_must_fit_the_nodes() {
         "l.json: the 1st link goes into node #99, which does not exist (from node #1, input \"in\")"
     );
     // A pin the operator does not have is dropped with a warning (a newer build may add pins).
-    let loaded = project::from_str(&doc("{\"from\": 1, \"to\": 3, \"input\": \"colour\"}"), "l.json")
-        .unwrap();
+    let loaded = project::from_str(
+        &doc("{\"from\": 1, \"to\": 3, \"input\": \"colour\"}"),
+        "l.json",
+    )
+    .unwrap();
     assert!(loaded.graph.links.is_empty());
     assert_eq!(
         loaded.warnings,
@@ -258,9 +282,12 @@ fn links_must_fit_the_nodes() {
         }]
     );
     // Graphs built in code are checked too: two links into one input name both sources.
-    let mut g = project::from_str(&doc("{\"from\": 1, \"to\": 3, \"input\": \"in\"}"), "l.json")
-        .unwrap()
-        .graph;
+    let mut g = project::from_str(
+        &doc("{\"from\": 1, \"to\": 3, \"input\": \"in\"}"),
+        "l.json",
+    )
+    .unwrap()
+    .graph;
     g.links.insert(Link {
         to: NodeId(3),
         input: 0,

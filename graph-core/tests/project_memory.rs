@@ -79,7 +79,9 @@ fn worst_cases(n: usize) -> Vec<(&'static str, String)> {
         (
             "nodes with one-letter unknown parameters",
             file(
-                &ids(&|i| format!("{{\"id\":{i},\"op\":\"x\",\"params\":{{\"a\":0,\"b\":0,\"c\":0}}}}")),
+                &ids(&|i| {
+                    format!("{{\"id\":{i},\"op\":\"x\",\"params\":{{\"a\":0,\"b\":0,\"c\":0}}}}")
+                }),
                 "",
             ),
         ),
@@ -142,7 +144,11 @@ fn saved_chain(n: usize) -> String {
     let mut g = Graph::new();
     let mut last = g.add(Node::new("perlin").with("octaves", 5.0));
     for i in 0..n {
-        let node = g.add(Node::new("remap").with("in_min", 0.25).at(i as f32 * 220.0, 40.0));
+        let node = g.add(
+            Node::new("remap")
+                .with("in_min", 0.25)
+                .at(i as f32 * 220.0, 40.0),
+        );
         g.connect(last, node, 0);
         last = node;
     }
@@ -160,7 +166,10 @@ fn reading_takes_at_most_the_stated_bytes_per_file_byte() {
     cases.push(("a saved chain", saved_chain(20_000)));
     for (what, text) in cases {
         let r = ratio(&text);
-        eprintln!("{what}: {} bytes, {r:.1} bytes of memory per byte", text.len());
+        eprintln!(
+            "{what}: {} bytes, {r:.1} bytes of memory per byte",
+            text.len()
+        );
         assert!(
             r <= READ_BYTES_PER_FILE_BYTE as f64,
             "{what}: {r:.1} bytes per byte, over the stated {READ_BYTES_PER_FILE_BYTE}"
@@ -185,10 +194,16 @@ fn a_file_over_the_limit_is_refused_before_it_is_read() {
     let before = HELD.load(Ordering::Relaxed);
     PEAK.store(before, Ordering::Relaxed);
     let e = project::load(&path).unwrap_err();
-    assert!(PEAK.load(Ordering::Relaxed) - before < 1 << 20, "nothing was read");
+    assert!(
+        PEAK.load(Ordering::Relaxed) - before < 1 << 20,
+        "nothing was read"
+    );
     assert!(matches!(e, project::ProjectError::TooLarge { .. }), "{e}");
     let text = e.to_string();
     let limit = format!("{} MiB", project::MAX_FILE_BYTES >> 20);
-    assert!(text.contains("huge.json") && text.contains(&limit), "{text}");
+    assert!(
+        text.contains("huge.json") && text.contains(&limit),
+        "{text}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

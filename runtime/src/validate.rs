@@ -179,14 +179,21 @@ impl core::fmt::Display for ValidateErrorKind {
             ),
             K::Type(t) => type_error_text(t, f),
             K::SlotOutOfRange { slot, limit } => {
-                write!(f, "slot {slot} is out of range (slots 0 to {})", limit.saturating_sub(1))
+                write!(
+                    f,
+                    "slot {slot} is out of range (slots 0 to {})",
+                    limit.saturating_sub(1)
+                )
             }
             K::SlotInUse { slot } => write!(f, "store into slot {slot}, which is in use"),
             K::SlotEmpty { slot } => write!(f, "slot {slot} is empty"),
             K::BadSize { axis, size, limit } => write!(
                 f,
                 "size {size} along {} is outside 1 to {limit}",
-                ["x", "y", "z"].get(usize::from(axis)).copied().unwrap_or("an axis")
+                ["x", "y", "z"]
+                    .get(usize::from(axis))
+                    .copied()
+                    .unwrap_or("an axis")
             ),
             K::DeadSize => write!(f, "a size instruction that no generator uses"),
             K::Overflow => write!(f, "a size computation overflows"),
@@ -267,7 +274,11 @@ fn type_error_text(t: TypeError, f: &mut core::fmt::Formatter<'_>) -> core::fmt:
             if i == 255 {
                 write!(f, "the size is {found}D, but this operator takes ")?;
             } else {
-                write!(f, "the {} input is {found}D, but this operator takes ", input(i))?;
+                write!(
+                    f,
+                    "the {} input is {found}D, but this operator takes ",
+                    input(i)
+                )?;
             }
             let dims: [u8; 3] = [1, 2, 3];
             let mut first = true;

@@ -130,7 +130,11 @@ fn invert_is_one_minus_v_on_colour_channels() {
         let input = random(Shape::d2(21, 13, ch), 10 + u32::from(ch));
         let out = run("invert", &[], &[&input]);
         assert_eq!(out.shape(), input.shape());
-        assert_eq!(bits(out.data()), bits(&per_colour(&input, |v| 1.0 - v)), "{ch}");
+        assert_eq!(
+            bits(out.data()),
+            bits(&per_colour(&input, |v| 1.0 - v)),
+            "{ch}"
+        );
     }
 }
 
@@ -199,7 +203,11 @@ fn extract_takes_one_channel_or_the_luma_as_grey() {
                     c => channel(s, usize::from(c)),
                 })
                 .collect();
-            assert_eq!(bits(out.data()), bits(&expected), "{ch} channels, choice {which}");
+            assert_eq!(
+                bits(out.data()),
+                bits(&expected),
+                "{ch} channels, choice {which}"
+            );
         }
     }
 }

@@ -318,7 +318,14 @@ fn bad_arguments_are_user_errors() {
     );
     let cave = root().join("samples/cave.json");
     user_error(
-        &grotto(&[&"render", &cave, &"--out", &out, &"--mesh-texture", &"density"]),
+        &grotto(&[
+            &"render",
+            &cave,
+            &"--out",
+            &out,
+            &"--mesh-texture",
+            &"density",
+        ]),
         &["cave.json", "\"density\" is not a 1D or 2D texture"],
     );
     assert!(!out.exists(), "refused before anything ran or was written");
@@ -434,13 +441,26 @@ fn every_project_error_names_the_file_and_where_in_words() {
     };
     std::fs::write(&p, "").unwrap();
     compile(&["p.json: the file is empty"]);
-    std::fs::write(&p, "{\"format\": \"grotto-project\", \"version\": 1.0, \"nodes\": []}").unwrap();
+    std::fs::write(
+        &p,
+        "{\"format\": \"grotto-project\", \"version\": 1.0, \"nodes\": []}",
+    )
+    .unwrap();
     compile(&["p.json: \"version\" must be a whole number such as 1, not 1.0"]);
-    std::fs::write(&p, "{\"format\": \"grotto-project\", \"version\": 1,\n \"nodes\": [{\"id\": 0}]}")
-        .unwrap();
+    std::fs::write(
+        &p,
+        "{\"format\": \"grotto-project\", \"version\": 1,\n \"nodes\": [{\"id\": 0}]}",
+    )
+    .unwrap();
     compile(&["p.json:2:", "node id 0 is not from 1"]);
-    let node = |id: u32, op: &str, extra: &str| format!("{{\"id\": {id}, \"op\": \"{op}\"{extra}}}");
-    let two = [node(1, "perlin", ""), node(2, "voronoi", ""), node(3, "invert", "")].join(",");
+    let node =
+        |id: u32, op: &str, extra: &str| format!("{{\"id\": {id}, \"op\": \"{op}\"{extra}}}");
+    let two = [
+        node(1, "perlin", ""),
+        node(2, "voronoi", ""),
+        node(3, "invert", ""),
+    ]
+    .join(",");
     project_file(
         &p,
         "[16, 16]",
@@ -463,15 +483,22 @@ fn every_project_error_names_the_file_and_where_in_words() {
     project_file(
         &p,
         "[16, 16]",
-        &node(1, "voronoi", r#", "name": "cells", "params": {"count": 2147483648}"#),
+        &node(
+            1,
+            "voronoi",
+            r#", "name": "cells", "params": {"count": 2147483648}"#,
+        ),
         "",
         r#"{"name": "o", "node": 1}"#,
     );
-    compile(&[
-        "p.json: node #1 (voronoi \"cells\"): parameter \"count\" = 2147483648 is outside",
-    ]);
+    compile(&["p.json: node #1 (voronoi \"cells\"): parameter \"count\" = 2147483648 is outside"]);
     let stops = (0..17)
-        .map(|i| format!("{{\"at\": {}, \"color\": \"#000000ff\"}}", f64::from(i) / 16.0))
+        .map(|i| {
+            format!(
+                "{{\"at\": {}, \"color\": \"#000000ff\"}}",
+                f64::from(i) / 16.0
+            )
+        })
         .collect::<Vec<_>>()
         .join(",");
     project_file(
@@ -479,17 +506,28 @@ fn every_project_error_names_the_file_and_where_in_words() {
         "[16, 16]",
         &[
             node(1, "perlin", ""),
-            node(2, "gradient", &format!(", \"params\": {{\"stops\": [{stops}]}}")),
+            node(
+                2,
+                "gradient",
+                &format!(", \"params\": {{\"stops\": [{stops}]}}"),
+            ),
         ]
         .join(","),
         r#"{"from": 1, "to": 2, "input": "in"}"#,
         r#"{"name": "o", "node": 2}"#,
     );
-    compile(&["node #2 (gradient): parameter \"stops\" has 17 gradient stops; a gradient takes 1 to 16"]);
+    compile(&[
+        "node #2 (gradient): parameter \"stops\" has 17 gradient stops; a gradient takes 1 to 16",
+    ]);
     project_file(
         &p,
         "[8, 8, 8]",
-        &[node(1, "voronoi", ""), node(2, "marching_cubes", ""), node(3, "blur", "")].join(","),
+        &[
+            node(1, "voronoi", ""),
+            node(2, "marching_cubes", ""),
+            node(3, "blur", ""),
+        ]
+        .join(","),
         r#"{"from": 1, "to": 2, "input": "volume"}, {"from": 2, "to": 3, "input": "in"}"#,
         r#"{"name": "o", "node": 3}"#,
     );
@@ -511,15 +549,47 @@ fn every_project_error_names_the_file_and_where_in_words() {
     // Past the limits: the message says how to raise them.
     let rock = root().join("samples/rock.json");
     let o = grotto(&[&"compile", &rock, &"-o", &gbc, &"--max-fuel", &"1000"]);
-    user_error(&o, &["rock.json: node #", "units of work (fuel), over the limit of 1000", "--limits batch"]);
+    user_error(
+        &o,
+        &[
+            "rock.json: node #",
+            "units of work (fuel), over the limit of 1000",
+            "--limits batch",
+        ],
+    );
     in_words(&o);
-    let o = grotto(&[&"compile", &rock, &"-o", &gbc, &"--max-memory", &"1", &"--limits", &"batch"]);
-    user_error(&o, &["rock.json: node #", "of memory at its peak", "--max-memory"]);
+    let o = grotto(&[
+        &"compile",
+        &rock,
+        &"-o",
+        &gbc,
+        &"--max-memory",
+        &"1",
+        &"--limits",
+        &"batch",
+    ]);
+    user_error(
+        &o,
+        &["rock.json: node #", "of memory at its peak", "--max-memory"],
+    );
     in_words(&o);
     assert!(!gbc.exists(), "nothing written on error");
-    ok(&grotto(&[&"compile", &rock, &"-o", &gbc, &"--limits", &"batch"]));
-    user_error(&grotto(&[&"compile", &rock, &"-o", &gbc, &"--max-fuel", &"0"]), &["--max-fuel"]);
-    user_error(&grotto(&[&"compile", &rock, &"-o", &gbc, &"--max-memory", &"0"]), &["--max-memory"]);
+    ok(&grotto(&[
+        &"compile",
+        &rock,
+        &"-o",
+        &gbc,
+        &"--limits",
+        &"batch",
+    ]));
+    user_error(
+        &grotto(&[&"compile", &rock, &"-o", &gbc, &"--max-fuel", &"0"]),
+        &["--max-fuel"],
+    );
+    user_error(
+        &grotto(&[&"compile", &rock, &"-o", &gbc, &"--max-memory", &"0"]),
+        &["--max-memory"],
+    );
     // A file over the read limit is refused by its length, before it is read.
     let huge = dir.join("huge.json");
     std::fs::File::create(&huge)
@@ -537,12 +607,22 @@ fn every_program_error_names_the_file_the_byte_and_the_instruction_in_words() {
     use grotto_runtime::{Limits, Program, ValidateErrorKind as V};
     let dir = scratch("program-errors");
     let gbc = dir.join("rock.gbc");
-    ok(&grotto(&[&"compile", &root().join("samples/rock.json"), &"-o", &gbc]));
+    ok(&grotto(&[
+        &"compile",
+        &root().join("samples/rock.json"),
+        &"-o",
+        &gbc,
+    ]));
     let bytes = std::fs::read(&gbc).unwrap();
     let out = dir.join("out");
     // One mutated byte for each kind of error the decoder and validator give: found by trying
     // every byte and some values, classified by the runtime's own error kinds.
-    let first = |s: String| s.split([' ', '{', '(']).next().unwrap_or_default().to_string();
+    let first = |s: String| {
+        s.split([' ', '{', '('])
+            .next()
+            .unwrap_or_default()
+            .to_string()
+    };
     let key_of = |m: &[u8]| -> Option<String> {
         match Program::decode(m) {
             Err(e) => Some(format!("decode {}", first(format!("{:?}", e.kind)))),
@@ -566,9 +646,18 @@ fn every_program_error_names_the_file_the_byte_and_the_instruction_in_words() {
     }
     let keys: Vec<&str> = found.iter().map(|(k, _)| k.as_str()).collect();
     for needed in ["decode BadParam", "decode UnknownOpcode"] {
-        assert!(keys.contains(&needed), "no mutation gives {needed}: {keys:?}");
+        assert!(
+            keys.contains(&needed),
+            "no mutation gives {needed}: {keys:?}"
+        );
     }
-    assert!(keys.iter().filter(|k| k.starts_with("type ") || k.starts_with("validate ")).count() >= 3, "{keys:?}");
+    assert!(
+        keys.iter()
+            .filter(|k| k.starts_with("type ") || k.starts_with("validate "))
+            .count()
+            >= 3,
+        "{keys:?}"
+    );
     for (key, m) in &found {
         let f = dir.join("m.gbc");
         std::fs::write(&f, m).unwrap();
@@ -581,14 +670,23 @@ fn every_program_error_names_the_file_the_byte_and_the_instruction_in_words() {
             let err = stderr(&o);
             assert_eq!(o.status.code(), Some(1), "{key} {cmd}: {err}");
             let line = err.lines().last().unwrap_or_default();
-            assert!(line.starts_with("grotto: ") && line.contains("m.gbc: byte "), "{key} {cmd}: {err}");
+            assert!(
+                line.starts_with("grotto: ") && line.contains("m.gbc: byte "),
+                "{key} {cmd}: {err}"
+            );
             in_words(&o);
         }
     }
-    assert!(!out.exists() && !dir.join("m.h").exists(), "nothing written on error");
+    assert!(
+        !out.exists() && !dir.join("m.h").exists(),
+        "nothing written on error"
+    );
     // A run that fails names the file and the instruction: fuel is checked before it runs.
     let o = grotto(&[&"run", &gbc, &"--out", &out, &"--max-fuel", &"1000"]);
-    user_error(&o, &["rock.gbc: byte ", "units of work (fuel)", "--limits batch"]);
+    user_error(
+        &o,
+        &["rock.gbc: byte ", "units of work (fuel)", "--limits batch"],
+    );
     in_words(&o);
 }
 
@@ -607,12 +705,17 @@ fn a_run_out_of_memory_names_the_file_and_the_instruction() {
     );
     let gbc = dir.join("big.gbc");
     // Batch limits: the test is about the allocator, whatever the default memory limit is.
-    ok(&grotto(&[&"compile", &p, &"-o", &gbc, &"--limits", &"batch"]));
+    ok(&grotto(&[
+        &"compile",
+        &p,
+        &"-o",
+        &gbc,
+        &"--limits",
+        &"batch",
+    ]));
     let o = Command::new("sh")
         .arg("-c")
-        .arg(format!(
-            "ulimit -v 600000 && exec \"$0\" run \"$1\" --out \"$2\" --threads 1 --limits batch"
-        ))
+        .arg("ulimit -v 600000 && exec \"$0\" run \"$1\" --out \"$2\" --threads 1 --limits batch")
         .arg(grotto_bin())
         .arg(&gbc)
         .arg(dir.join("out"))
@@ -634,9 +737,19 @@ fn info_json_gives_a_nodes_name_its_own_field() {
     let nodes = i["nodes"].as_array().unwrap();
     let height = nodes.iter().find(|n| n["name"] == "height").unwrap();
     assert_eq!(height["operator"], "multiply");
-    assert!(nodes.iter().all(|n| !n["operator"].as_str().unwrap().contains('"')));
+    assert!(
+        nodes
+            .iter()
+            .all(|n| !n["operator"].as_str().unwrap().contains('"'))
+    );
     assert!(nodes.iter().any(|n| n["name"].is_null()));
-    assert!(nodes.iter().all(|n| n["class"].as_str().unwrap().chars().all(|c| c.is_lowercase())));
+    assert!(nodes.iter().all(|n| {
+        n["class"]
+            .as_str()
+            .unwrap()
+            .chars()
+            .all(|c| c.is_lowercase())
+    }));
 }
 
 #[test]
@@ -651,7 +764,13 @@ fn info_on_a_100000_node_chain_works() {
         .map(|i| format!("{{\"from\": {}, \"to\": {i}, \"input\": \"in\"}}", i - 1))
         .collect();
     let p = dir.join("chain.json");
-    project_file(&p, "[1, 1]", &nodes.join(","), &links.join(","), r#"{"name": "o", "node": 100001}"#);
+    project_file(
+        &p,
+        "[1, 1]",
+        &nodes.join(","),
+        &links.join(","),
+        r#"{"name": "o", "node": 100001}"#,
+    );
     let i: serde_json::Value =
         serde_json::from_str(&ok(&grotto(&[&"info", &p, &"--json"]))).unwrap();
     assert_eq!(i["nodes"].as_array().unwrap().len(), 100_001);

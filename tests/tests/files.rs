@@ -37,7 +37,11 @@ fn an_output_that_is_an_input_is_refused_by_any_name() {
     let project = dir.join("p.json");
     std::fs::copy(root().join("samples/rock.json"), &project).unwrap();
     let before = std::fs::read(&project).unwrap();
-    for (output, force) in [("p.json", false), ("./p.json", true), ("sub/../p.json", true)] {
+    for (output, force) in [
+        ("p.json", false),
+        ("./p.json", true),
+        ("sub/../p.json", true),
+    ] {
         std::fs::create_dir_all(dir.join("sub")).unwrap();
         let out = dir.join(output);
         let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"compile", &project, &"-o", &out];
@@ -46,7 +50,11 @@ fn an_output_that_is_an_input_is_refused_by_any_name() {
         }
         user_error(&grotto(&args), &["p.json", "is the input file"]);
     }
-    assert_eq!(std::fs::read(&project).unwrap(), before, "the project is untouched");
+    assert_eq!(
+        std::fs::read(&project).unwrap(),
+        before,
+        "the project is untouched"
+    );
 
     let gbc = dir.join("p.gbc");
     ok(&grotto(&[&"compile", &project, &"-o", &gbc]));
@@ -126,7 +134,12 @@ fn writes_follow_links_keep_modes_and_leave_no_temporary_files() {
         let link = dir.join("link.gbc");
         std::os::unix::fs::symlink("folder.gbc/real.gbc", &link).unwrap();
         ok(&grotto(&[&"compile", &rock, &"-o", &link]));
-        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
         assert!(std::fs::read(&target).unwrap().starts_with(b"GRT"));
         let mode = std::fs::metadata(&target).unwrap().permissions().mode() & 0o777;
         assert_eq!(mode, 0o640, "the file keeps its mode");
@@ -134,7 +147,10 @@ fn writes_follow_links_keep_modes_and_leave_no_temporary_files() {
         std::os::unix::fs::symlink("nowhere/x.gbc", &dangling).unwrap();
         user_error(
             &grotto(&[&"compile", &rock, &"-o", &dangling]),
-            &["dangling.gbc", "symbolic link to a file that does not exist"],
+            &[
+                "dangling.gbc",
+                "symbolic link to a file that does not exist",
+            ],
         );
     }
 }
@@ -204,6 +220,10 @@ fn embedded_arrays_have_valid_unreserved_c_names() {
         .arg(&c)
         .output()
         .expect("a C compiler (cc)");
-    assert!(cc.status.success(), "{}", String::from_utf8_lossy(&cc.stderr));
+    assert!(
+        cc.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cc.stderr)
+    );
     assert!(Command::new(&exe).status().unwrap().success());
 }

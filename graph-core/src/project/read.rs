@@ -215,10 +215,14 @@ impl<'de> de::Deserialize<'de> for IdField {
                     .ok()
                     .filter(|v| *v > 0)
                     .map(IdField)
-                    .ok_or_else(|| E::custom(format_args!("node id {v} is not from 1 to 4294967295")))
+                    .ok_or_else(|| {
+                        E::custom(format_args!("node id {v} is not from 1 to 4294967295"))
+                    })
             }
             fn visit_i64<E: de::Error>(self, v: i64) -> Result<IdField, E> {
-                Err(E::custom(format_args!("node id {v} is not from 1 to 4294967295")))
+                Err(E::custom(format_args!(
+                    "node id {v} is not from 1 to 4294967295"
+                )))
             }
             fn visit_f64<E: de::Error>(self, v: f64) -> Result<IdField, E> {
                 Err(E::custom(format_args!("node id {v} is not a whole number")))
@@ -243,7 +247,10 @@ impl<'de> de::Deserialize<'de> for SizeField {
                 let mut size = [1u32; 3];
                 let mut dims = 0usize;
                 while let Some(v) = seq.next_element::<Json>()? {
-                    let axis = v.as_u64().and_then(|v| u32::try_from(v).ok()).filter(|v| *v > 0);
+                    let axis = v
+                        .as_u64()
+                        .and_then(|v| u32::try_from(v).ok())
+                        .filter(|v| *v > 0);
                     match (axis, size.get_mut(dims)) {
                         (Some(a), Some(s)) => *s = a,
                         _ => return Err(de::Error::invalid_value(de::Unexpected::Seq, &self)),
@@ -572,7 +579,11 @@ impl<'de> de::Deserialize<'de> for Doc {
                             once(&mut links, key, map.next_value::<Option<Vec<LinkDoc>>>()?)?;
                         }
                         Key::Outputs => {
-                            once(&mut outputs, key, map.next_value::<Option<Vec<OutputDoc>>>()?)?;
+                            once(
+                                &mut outputs,
+                                key,
+                                map.next_value::<Option<Vec<OutputDoc>>>()?,
+                            )?;
                         }
                         _ => {
                             map.next_value::<IgnoredAny>()?;

@@ -139,7 +139,7 @@ pub fn goldens() -> Vec<Golden> {
 /// Whether the golden of an operator feeds its input `k`: every required input, and every other
 /// optional one, so presence bits are exercised.
 fn uses_input(k: usize, input: &InputDef) -> bool {
-    !input.optional || k % 2 == 0
+    !input.optional || k.is_multiple_of(2)
 }
 
 /// Writes the fixture that feeds input `k` of `def`.

@@ -9,10 +9,10 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use grotto_graph::{Compiled, CompileOptions, Graph, GraphError, project, sizemap};
+use grotto_graph::{CompileOptions, Compiled, Graph, GraphError, project, sizemap};
 use grotto_runtime::{
-    ExecError, Executor, Kind, Limits, Program, ValidateError, ValidateErrorKind,
-    ValidatedProgram, Value, ValueType,
+    ExecError, Executor, Kind, Limits, Program, ValidateError, ValidateErrorKind, ValidatedProgram,
+    Value, ValueType,
 };
 
 use grotto_exporters::guard::Guard;
@@ -254,8 +254,10 @@ fn plan(
     options: &ExportOptions,
     guard: &Guard,
 ) -> Result<Vec<PlannedOutput>> {
-    let outputs: Vec<(String, ValueType)> =
-        names.into_iter().zip(program.outputs().iter().copied()).collect();
+    let outputs: Vec<(String, ValueType)> = names
+        .into_iter()
+        .zip(program.outputs().iter().copied())
+        .collect();
     let plan = plan_outputs(&outputs, out, options);
     guard.check_all(plan.iter().flat_map(|p| &p.files))?;
     for p in plan.iter().filter(|p| p.renamed()) {

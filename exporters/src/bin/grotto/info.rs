@@ -115,7 +115,10 @@ fn node_rows(graph: &Graph, map: &SizeMap) -> Vec<Row> {
 }
 
 /// A program has no nodes: each instruction is a row (its index standing in for a node id).
-fn program_rows(path: &Path, limits: &Limits) -> Result<(Compiled, SizeMap, Vec<Row>, Vec<String>)> {
+fn program_rows(
+    path: &Path,
+    limits: &Limits,
+) -> Result<(Compiled, SizeMap, Vec<Row>, Vec<String>)> {
     let (bytes, program) = load_program(path, limits)?;
     let p = program.program();
     let header_len = p.offsets.first().copied().unwrap_or(bytes.len() as u32);

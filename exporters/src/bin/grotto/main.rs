@@ -157,12 +157,12 @@ impl LimitArgs {
             limits.max_fuel = fuel;
         }
         if let Some(mib) = self.max_memory {
-            limits.max_bytes = mib
-                .checked_mul(1 << 20)
-                .filter(|b| *b > 0)
-                .ok_or_else(|| {
-                    CliError(format!("--max-memory {mib}: must be 1 to {} MiB", u64::MAX >> 20))
-                })?;
+            limits.max_bytes = mib.checked_mul(1 << 20).filter(|b| *b > 0).ok_or_else(|| {
+                CliError(format!(
+                    "--max-memory {mib}: must be 1 to {} MiB",
+                    u64::MAX >> 20
+                ))
+            })?;
         }
         Ok(limits)
     }
@@ -417,7 +417,15 @@ fn main() -> ExitCode {
         eprintln!("grotto: internal error (a bug; please report it): {info}");
     }));
     let mut command = Cli::command().after_long_help(limits_help());
-    for name in ["compile", "run", "render", "disasm", "info", "export-c", "export-rust"] {
+    for name in [
+        "compile",
+        "run",
+        "render",
+        "disasm",
+        "info",
+        "export-c",
+        "export-rust",
+    ] {
         command = command.mut_subcommand(name, |c| c.after_long_help(limits_help()));
     }
     let cli = match command

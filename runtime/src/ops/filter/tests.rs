@@ -327,7 +327,10 @@ fn blurred_noise_keeps_its_mean_smooths_per_pass_and_edges_follow_contrast() {
     for m in [m1, m3] {
         assert!((m - m0).abs() < 1e-4, "the mean moved: {m0} → {m}");
     }
-    assert!(d0 > 2.0 * d1 && d1 > d3 && d3 > 0.0, "deviations {d0} {d1} {d3}");
+    assert!(
+        d0 > 2.0 * d1 && d1 > d3 && d3 > 0.0,
+        "deviations {d0} {d1} {d3}"
+    );
 
     let colour = noise(Shape::d2(256, 256, 4), 8);
     let blurred = apply(BLUR, &[0.05, 3.0], &[&colour], 2);
@@ -339,7 +342,10 @@ fn blurred_noise_keeps_its_mean_smooths_per_pass_and_edges_follow_contrast() {
         let alone = apply(BLUR, &[0.05, 3.0], &[&channel], 2);
         for (i, v) in alone.data().iter().enumerate() {
             let w = blurred.data()[i * 4 + c];
-            assert!((v - w).abs() < 1e-5, "channel {c} sample {i}: {v} alone, {w} in colour");
+            assert!(
+                (v - w).abs() < 1e-5,
+                "channel {c} sample {i}: {v} alone, {w} in colour"
+            );
         }
     }
 
@@ -352,5 +358,8 @@ fn blurred_noise_keeps_its_mean_smooths_per_pass_and_edges_follow_contrast() {
     let edges_smooth = apply(EDGES, &[1.0], &[&smooth], 2);
     let (e_wide, _) = mean_and_deviation(edges_wide.data());
     let (e_smooth, _) = mean_and_deviation(edges_smooth.data());
-    assert!(e_smooth > 0.0 && e_wide > 2.0 * e_smooth, "edges {e_smooth} → {e_wide}");
+    assert!(
+        e_smooth > 0.0 && e_wide > 2.0 * e_smooth,
+        "edges {e_smooth} → {e_wide}"
+    );
 }
