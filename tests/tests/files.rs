@@ -125,6 +125,11 @@ fn writes_follow_links_keep_modes_and_leave_no_temporary_files() {
     std::fs::write(&stale, vec![0u8; 4096]).unwrap();
     ok(&grotto(&[&"compile", &rock, &"-o", &dir.join("rock.gbc")]));
     assert_eq!(names(&dir), ["folder.gbc", "rock.gbc"]);
+    // A file where a render's folder should be is refused before anything runs.
+    user_error(
+        &grotto(&[&"render", &rock, &"--out", &dir.join("rock.gbc")]),
+        &["rock.gbc", "is a file, not a folder"],
+    );
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;

@@ -20,7 +20,7 @@
 //! graph changes only the lines it touches. Inputs are named by pin name (stable across versions)
 //! rather than index. An operator or parameter this build does not know is kept, with a warning,
 //! and written back unchanged. A file of a newer format version is refused with a clear message;
-//! older versions are migrated step by step ([`check_version`]).
+//! older versions are migrated step by step (`check_version`).
 //!
 //! Reading goes straight from the text into the graph ([`read`]); a file larger than
 //! [`MAX_FILE_BYTES`] is refused before it is read, which bounds the memory reading takes to
@@ -420,7 +420,7 @@ fn add_links(
 /// Whether this build reads format version `from` (and how it is brought up to [`VERSION`]).
 /// Version 1 is the first, so there is nothing to migrate yet; a version-2 change keeps a reader of
 /// version 1 beside the new one, converts here, and adds a test with a version-1 file.
-pub fn check_version(from: u64) -> Result<(), String> {
+fn check_version(from: u64) -> Result<(), String> {
     match from {
         0 => Err("version 0 does not exist".into()),
         VERSION => Ok(()),

@@ -96,7 +96,7 @@ pub fn compile_graph(path: &Path, graph: &Graph, limits: &Limits) -> Result<Comp
 }
 
 /// Where a byte offset of a program is, in words: `byte 12 (blur)`.
-fn at_byte(program: &Program, offset: u32) -> String {
+pub fn at_byte(program: &Program, offset: u32) -> String {
     at_byte_in(&program.offsets, &program.instrs, offset)
 }
 

@@ -13,7 +13,7 @@ use std::path::Path;
 use grotto_graph::{Compiled, Graph, NodeId, SizeMap, Span, category_name, registry, size_map};
 use grotto_runtime::{Instr, Kind, Limits, ValidatedProgram};
 
-use crate::commands::{compile_graph, describe, load_program, load_project};
+use crate::commands::{at_byte, compile_graph, describe, load_program, load_project};
 use crate::progress::Progress;
 use crate::{CliError, Result};
 
@@ -30,15 +30,22 @@ struct Row {
 }
 
 pub fn info(path: &Path, run: bool, json: bool, limits: &Limits) -> Result<()> {
+    let mut graph = None;
     let (compiled, map, rows, names) = if is_program(path)? {
         program_rows(path, limits)?
     } else {
-        let graph = load_project(path)?;
-        let compiled = compile_graph(path, &graph, limits)?;
+        let g = load_project(path)?;
+        let compiled = compile_graph(path, &g, limits)?;
         let map = size_map(&compiled);
-        let rows = node_rows(&graph, &map);
-        let names = graph.outputs.iter().map(|o| o.name.clone()).collect();
+        let rows = node_rows(&g, &map);
+        let names = g.outputs.iter().map(|o| o.name.clone()).collect();
+        graph = Some(g);
         (compiled, map, rows, names)
+    };
+    // Where a run fails: the node of a project, the byte and instruction of a program.
+    let at = |offset: u32| match (&graph, compiled.node_at(offset)) {
+        (Some(g), Some(node)) => g.node_label(node),
+        _ => at_byte(compiled.program.program(), offset),
     };
     let program = &compiled.program;
     let triangles = if run && program.outputs().iter().any(|t| t.kind == Kind::Mesh) {
@@ -47,7 +54,7 @@ pub fn info(path: &Path, run: bool, json: bool, limits: &Limits) -> Result<()> {
             std::thread::available_parallelism().map_or(1, |n| n.get()),
         )
         .run_observed(program, &mut progress, None)
-        .map_err(|e| CliError::at(path, format!("byte {}: {}", e.offset, e.kind)))?;
+        .map_err(|e| CliError::at(path, format!("{}: {}", at(e.offset), e.kind)))?;
         progress.finish();
         values
             .iter()
