@@ -31,6 +31,21 @@ pub enum Widget {
     Text,
 }
 
+/// An operator category as people say it (and the command line's class names).
+pub fn category_name(category: Category) -> &'static str {
+    match category {
+        Category::Generator => "generator",
+        Category::Filter => "filter",
+        Category::Warp => "warp",
+        Category::Color => "color",
+        Category::Combine => "combine",
+        Category::Sky => "sky",
+        Category::Geometry => "geometry",
+        Category::Material => "material",
+        Category::Scene => "scene",
+    }
+}
+
 /// One parameter as the editor sees it.
 #[derive(Clone, Debug)]
 pub struct ParamInfo {

@@ -93,14 +93,22 @@ pub enum CodecError {
 impl core::fmt::Display for CodecError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(match self {
-            CodecError::Truncated => "the program ends inside the value",
-            CodecError::OutOfRange => "value out of range",
-            CodecError::BadVarint => "malformed variable-length integer",
-            CodecError::NotFinite => "not a finite number",
-            CodecError::BadGradient => "malformed gradient (stop count or order)",
-            CodecError::BadKernel => "malformed kernel header",
-            CodecError::BadLength => "list or text too long or empty",
-            CodecError::BadGlyph => "character the font does not have",
+            CodecError::Truncated => "the bytes end inside it",
+            CodecError::OutOfRange => "a value outside its range",
+            CodecError::BadVarint => {
+                "a malformed number (a varint longer than 5 bytes or above 4294967295)"
+            }
+            CodecError::NotFinite => "a number that is infinite or not a number",
+            CodecError::BadGradient => {
+                "a gradient with no stops, more than 16, or stop positions that decrease"
+            }
+            CodecError::BadKernel => {
+                "a kernel with an even number of taps, more than 7, or dimensions other than 1 to 3"
+            }
+            CodecError::BadLength => {
+                "a key list or text with no entries, or more than the codec allows (1024 keys, 256 characters)"
+            }
+            CodecError::BadGlyph => "a character the font does not have",
         })
     }
 }

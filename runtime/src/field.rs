@@ -128,6 +128,21 @@ impl Kind {
     pub const fn is_scene_part(self) -> bool {
         !matches!(self, Kind::Field | Kind::Cube | Kind::Mesh)
     }
+
+    /// The kind as people say it, for error messages: "a field", "a cube map", "objects"…
+    pub const fn text(self) -> &'static str {
+        match self {
+            Kind::Field => "a field",
+            Kind::Cube => "a cube map",
+            Kind::Mesh => "a mesh",
+            Kind::Material => "a material",
+            Kind::Object => "objects",
+            Kind::Camera => "a camera",
+            Kind::Text => "captions",
+            Kind::Scene => "scenes",
+            Kind::Timeline => "a timeline",
+        }
+    }
 }
 
 /// The static type of a value: known exactly at validation time, before anything is allocated.

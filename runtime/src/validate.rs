@@ -11,7 +11,7 @@ use alloc::vec::Vec;
 
 use crate::bytecode::{DecodeError, Instr, Program};
 use crate::field::{Kind, Shape, ValueType};
-use crate::ops::{self, InferCtx, TypeError};
+use crate::ops::{self, Counted, InferCtx, TypeError};
 
 /// Resource limits a program must fit before it runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -60,6 +60,19 @@ impl Default for Limits {
             max_camera_keys: 1024,
             max_text_chars: 4096,
             max_seconds: 3600,
+        }
+    }
+}
+
+impl Limits {
+    /// Larger limits for batch work (offline renders), asked for explicitly: fuel 2^38 (the
+    /// worst program, a 1 MiB chain of the cheapest operator, then runs about 16 minutes on one
+    /// core) and 4 GiB of memory. Everything else is as [`Limits::default`].
+    pub fn batch() -> Self {
+        Limits {
+            max_bytes: 4 << 30,
+            max_fuel: 1 << 38,
+            ..Limits::default()
         }
     }
 }
@@ -154,28 +167,33 @@ pub enum ValidateErrorKind {
 
 impl core::fmt::Display for ValidateError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "byte {}: {}", self.offset, self.kind)
+    }
+}
+
+/// What went wrong, without where (the graph compiler names the node instead of the byte).
+impl core::fmt::Display for ValidateErrorKind {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        use crate::bytecode::Ordinal;
         use ValidateErrorKind as K;
-        if let K::Decode(kind) = self.kind {
-            // The decode error names the byte itself.
-            return DecodeError {
-                offset: self.offset,
-                kind,
-            }
-            .fmt(f);
-        }
-        write!(f, "byte {}: ", self.offset)?;
-        match self.kind {
-            K::Decode(_) => Ok(()),
+        match *self {
+            K::Decode(kind) => kind.fmt(f),
             K::ProgramTooLong { len, limit } => {
                 write!(f, "program of {len} bytes exceeds the limit of {limit}")
             }
-            K::StackUnderflow => write!(f, "stack underflow"),
-            K::StackOverflow { limit } => write!(f, "stack deeper than {limit}"),
+            K::StackUnderflow => write!(f, "an instruction takes more values than the stack holds"),
+            K::StackOverflow { limit } => write!(f, "more than {limit} values on the stack"),
             K::WrongKind {
                 input,
                 expected,
                 found,
-            } => write!(f, "input {input} must be {expected:?}, found {found:?}"),
+            } => write!(
+                f,
+                "the {} input must be {}, but it is {}",
+                Ordinal(u32::from(input) + 1),
+                expected.text(),
+                found.text()
+            ),
             K::NotCompiled { opcode } => {
                 let name = ops::by_opcode(opcode).map_or("", |d| d.name);
                 if name.is_empty() {
@@ -191,32 +209,126 @@ impl core::fmt::Display for ValidateError {
                     )
                 }
             }
-            K::Type(t) => write!(f, "{t:?}"),
+            K::Type(t) => type_error_text(t, f),
             K::SlotOutOfRange { slot, limit } => {
-                write!(f, "slot {slot} out of range (limit {limit})")
+                write!(
+                    f,
+                    "slot {slot} is out of range (slots 0 to {})",
+                    limit.saturating_sub(1)
+                )
             }
             K::SlotInUse { slot } => write!(f, "store into slot {slot}, which is in use"),
             K::SlotEmpty { slot } => write!(f, "slot {slot} is empty"),
-            K::BadSize { axis, size, limit } => {
-                write!(f, "size {size} on axis {axis} outside 1..={limit}")
-            }
-            K::DeadSize => write!(f, "size instruction that no generator uses"),
-            K::Overflow => write!(f, "size computation overflows"),
-            K::TooManyBytes { needed, limit } => {
-                write!(f, "needs {needed} bytes of memory, limit {limit}")
-            }
-            K::OutOfFuel { needed, limit } => write!(f, "needs {needed} fuel, limit {limit}"),
+            K::BadSize { axis, size, limit } => write!(
+                f,
+                "size {size} along {} is outside 1 to {limit}",
+                ["x", "y", "z"]
+                    .get(usize::from(axis))
+                    .copied()
+                    .unwrap_or("an axis")
+            ),
+            K::DeadSize => write!(f, "a size instruction that no generator uses"),
+            K::Overflow => write!(f, "a size computation overflows"),
+            K::TooManyBytes { needed, limit } => write!(
+                f,
+                "needs {} of memory at its peak, over the limit of {}",
+                Bytes(needed),
+                Bytes(limit)
+            ),
+            K::OutOfFuel { needed, limit } => write!(
+                f,
+                "needs {needed} units of work (fuel), over the limit of {limit}"
+            ),
             K::TooManyOutputs { limit } => write!(f, "more than {limit} outputs"),
-            K::TooManyTriangles { bound, limit } => {
-                write!(f, "mesh bound {bound} triangles exceeds the limit {limit}")
-            }
+            K::TooManyTriangles { bound, limit } => write!(
+                f,
+                "a mesh bound of {bound} triangles exceeds the limit of {limit}"
+            ),
             K::OutputCount { declared, found } => write!(
                 f,
-                "header declares {declared} outputs, program emits {found}"
+                "the header declares {declared} outputs, the program emits {found}"
             ),
             K::LeftOnStack { count } => write!(f, "{count} values left on the stack at the end"),
             K::SlotLeftFull { slot } => write!(f, "slot {slot} still full at the end"),
         }
+    }
+}
+
+/// A byte count: exact below 1 MiB, else in MiB to a tenth, with the exact count.
+struct Bytes(u64);
+
+impl core::fmt::Display for Bytes {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        if self.0 < 1 << 20 {
+            write!(f, "{} bytes", self.0)
+        } else {
+            let mib = self.0 as f64 / f64::from(1u32 << 20);
+            write!(f, "{mib:.1} MiB ({} bytes)", self.0)
+        }
+    }
+}
+
+/// An operator's refusal in words (`TypeError` lives with the operator list; its text here).
+fn type_error_text(t: TypeError, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+    use crate::bytecode::Ordinal;
+    let input = |i: u8| Ordinal(u32::from(i) + 1);
+    match t {
+        TypeError::NoSize => write!(f, "a generator runs before any size instruction"),
+        TypeError::MissingInput { input: i } => write!(f, "the {} input is missing", input(i)),
+        TypeError::GridMismatch { input: i } => write!(
+            f,
+            "the {} input's size differs from the first input's",
+            input(i)
+        ),
+        TypeError::ChannelMismatch { input: i } => write!(
+            f,
+            "the {} input's channel count cannot be combined with the others'",
+            input(i)
+        ),
+        TypeError::Dims {
+            input: i,
+            allowed,
+            found,
+        } => {
+            if i == 255 {
+                write!(f, "the size is {found}D, but this operator takes ")?;
+            } else {
+                write!(
+                    f,
+                    "the {} input is {found}D, but this operator takes ",
+                    input(i)
+                )?;
+            }
+            let dims: [u8; 3] = [1, 2, 3];
+            let mut first = true;
+            for d in dims.iter().filter(|d| allowed & (1 << (*d - 1)) != 0) {
+                if !first {
+                    f.write_str(" or ")?;
+                }
+                write!(f, "{d}D")?;
+                first = false;
+            }
+            if first {
+                f.write_str("no fields")?;
+            }
+            Ok(())
+        }
+        TypeError::NotSquare => write!(f, "a cube map needs a square size"),
+        TypeError::KernelDims { kernel, input: d } => {
+            write!(f, "the kernel is {kernel}D, but its input is {d}D")
+        }
+        TypeError::Overflow => write!(f, "a size computation overflows"),
+        TypeError::TooMany { what, found, limit } => write!(
+            f,
+            "{found} {}, more than the limit of {limit}",
+            match what {
+                Counted::Objects => "objects",
+                Counted::CameraKeys => "camera keys",
+                Counted::TextChars => "caption characters",
+                Counted::Seconds => "seconds",
+            }
+        ),
+        TypeError::NotCompiled => write!(f, "the operator is not compiled into this runtime"),
     }
 }
 

@@ -5,23 +5,23 @@ use std::path::Path;
 
 use grotto_runtime::digest::{self, Fnv};
 use grotto_runtime::scene::{Frame, Intro};
-use grotto_runtime::{Executor, MAGIC, Value};
+use grotto_runtime::{Executor, Limits, MAGIC, Value};
 
 use crate::commands::{compile_graph, load_program, load_project};
 use crate::{CliError, Result};
 
 /// Runs the project or program and prints the frame at each of `times`.
-pub fn frame(path: &Path, times: &[f32], threads: usize, json: bool) -> Result<()> {
+pub fn frame(path: &Path, times: &[f32], threads: usize, json: bool, limits: &Limits) -> Result<()> {
     let mut head = [0u8; 3];
     let bytecode = std::fs::File::open(path)
         .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut head))
         .is_ok()
         && head == MAGIC;
     let program = if bytecode {
-        load_program(path)?.1
+        load_program(path, limits)?.1
     } else {
         let graph = load_project(path)?;
-        compile_graph(path, &graph)?.program
+        compile_graph(path, &graph, limits)?.program
     };
     let outputs = Executor::with_threads(threads)
         .run(&program)
