@@ -4,6 +4,14 @@
 //! value and its loads share one buffer) and a bank of slots. Values are freed as soon as their
 //! last reference goes: `take` empties a slot, an operator consumes its inputs, and an operator
 //! whose input is not shared writes into that input's buffer instead of allocating a new one.
+//! Outputs are kept, shared, to the end (an output still in a slot is not copied: validation
+//! guarantees every slot is empty at the end, so each output is then unique).
+//!
+//! Memory: what the executor holds is what [`ValidatedProgram::peak_bytes_at`] accounts — live
+//! values, the running operator's scratch, the pool's spare buffers — plus a few kilobytes of
+//! bookkeeping. Every allocation whose size comes from the program is fallible and fails as
+//! [`ExecErrorKind::OutOfMemory`] at the instruction's byte offset; the runtime never aborts on
+//! out-of-memory. The pool is emptied when a run ends, so nothing is held between runs.
 //!
 //! An [`Observer`] sees every instruction: graph-core's cached evaluator uses it to substitute
 //! cached results for unchanged nodes and to report progress; the intro player uses none.
@@ -14,9 +22,9 @@ use alloc::vec::Vec;
 use core::sync::atomic::AtomicBool;
 
 use crate::bytecode::Instr;
-use crate::field::Value;
+use crate::field::{Field, Mesh, Value};
 use crate::ops::{self, OpCtx};
-use crate::par::Par;
+use crate::par::{Par, Workers};
 use crate::validate::ValidatedProgram;
 
 /// Why execution stopped.
@@ -102,9 +110,10 @@ impl Observer for NoObserver {}
 
 /// Freed buffers kept for reuse, so a chain of operators writes into memory that is already
 /// mapped instead of faulting in fresh pages for every output (for a 1024² RGBA field that costs
-/// more than the operator itself). It holds at most [`Pool::CAPACITY`] buffers, so memory in use
-/// stays within the validated peak plus that many spare buffers; buffers are reused only by
-/// allocations within half to all of their capacity. Used only on the executor's thread.
+/// more than the operator itself). It holds at most [`Pool::CAPACITY`] buffers, each reused only
+/// by an allocation of exactly its length, so the validator can bound what it holds by the
+/// largest values freed so far (a buffer reused for a shorter field would hold more bytes than
+/// that field is accounted for). Used only on the executor's thread.
 #[derive(Debug, Default)]
 pub struct Pool {
     buffers: core::cell::RefCell<Vec<Vec<f32>>>,
@@ -116,14 +125,8 @@ impl Pool {
     /// A buffer of `len` values with unspecified contents, if one fits.
     pub fn take(&self, len: usize) -> Option<Vec<f32>> {
         let mut buffers = self.buffers.try_borrow_mut().ok()?;
-        let best = buffers
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| b.capacity() >= len && b.capacity() / 2 <= len)
-            .min_by_key(|(_, b)| b.capacity())
-            .map(|(i, _)| i)?;
-        let mut v = buffers.swap_remove(best);
-        v.truncate(len);
+        let i = buffers.iter().position(|b| b.capacity() == len)?;
+        let mut v = buffers.remove(i);
         v.resize(len, 0.0);
         Some(v)
     }
@@ -138,6 +141,13 @@ impl Pool {
         }
     }
 
+    /// Drops every kept buffer.
+    pub fn clear(&self) {
+        if let Ok(mut buffers) = self.buffers.try_borrow_mut() {
+            buffers.clear();
+        }
+    }
+
     /// Keeps a value's buffer for reuse.
     pub fn recycle(&self, value: Value) {
         match value {
@@ -148,19 +158,60 @@ impl Pool {
 }
 
 /// Runs validated programs. Results do not depend on the thread count.
+///
+/// An executor on several threads owns a pool of worker threads ([`Workers`], with the `std`
+/// feature), started when it is made and ended when it is dropped: make one and keep it (an
+/// editor's evaluation thread, a command's run) rather than one per program.
 #[derive(Debug)]
 pub struct Executor {
     threads: usize,
+    workers: Workers,
     pool: Pool,
 }
 
 impl Default for Executor {
     fn default() -> Self {
-        Executor {
-            threads: 1,
-            pool: Pool::default(),
-        }
+        Executor::with_workers(&Workers::new(1))
     }
+}
+
+/// Empties the pool when a run ends, however it ends.
+struct ClearOnDrop<'a>(&'a Pool);
+
+impl Drop for ClearOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.clear();
+    }
+}
+
+fn oom() -> ExecError {
+    ExecError {
+        offset: 0,
+        kind: ExecErrorKind::OutOfMemory,
+    }
+}
+
+/// A copy of a value whose buffers are allocated fallibly.
+fn try_clone(value: &Value) -> Result<Value, ExecError> {
+    fn copy<T: Copy>(src: &[T]) -> Result<Vec<T>, ExecError> {
+        let mut v = Vec::new();
+        v.try_reserve_exact(src.len()).map_err(|_| oom())?;
+        v.extend_from_slice(src);
+        Ok(v)
+    }
+    let field = |f: &Field| {
+        Field::from_vec(f.shape(), copy(f.data())?).ok_or_else(oom)
+    };
+    Ok(match value {
+        Value::Field(f) => Value::Field(field(f)?),
+        Value::Cube(f) => Value::Cube(field(f)?),
+        Value::Mesh(m) => Value::Mesh(Mesh {
+            positions: copy(&m.positions)?,
+            normals: copy(&m.normals)?,
+            uvs: copy(&m.uvs)?,
+            indices: copy(&m.indices)?,
+        }),
+    })
 }
 
 impl Executor {
@@ -169,13 +220,30 @@ impl Executor {
         Self::default()
     }
 
-    /// An executor that splits operators over `threads` threads (with the `std` feature; without
-    /// it everything runs on the calling thread).
+    /// An executor that splits operators over `threads` threads: it starts `threads − 1` worker
+    /// threads, kept until it is dropped (with the `std` feature; without it everything runs on
+    /// the calling thread).
     pub fn with_threads(threads: usize) -> Self {
         Executor {
             threads: threads.max(1),
+            workers: Workers::new(threads),
             pool: Pool::default(),
         }
+    }
+
+    /// An executor on the threads of an existing pool (shared with other executors: while one
+    /// runs a parallel loop on it, another's loops run on their own calling thread).
+    pub fn with_workers(workers: &Workers) -> Self {
+        Executor {
+            threads: workers.threads(),
+            workers: workers.clone(),
+            pool: Pool::default(),
+        }
+    }
+
+    /// The worker threads this executor runs on.
+    pub fn workers(&self) -> &Workers {
+        &self.workers
     }
 
     /// Hands a value's buffer back for reuse by later operators (for callers that run operators
@@ -232,6 +300,7 @@ impl Executor {
         let par = Par {
             threads: self.threads,
             cancel: None,
+            workers: Some(&self.workers),
         };
         let mut ctx = OpCtx {
             params: &lanes,
@@ -266,13 +335,26 @@ impl Executor {
         cancel: Option<&AtomicBool>,
     ) -> Result<Vec<Value>, ExecError> {
         let p = program.program();
+        let _clear = ClearOnDrop(&self.pool);
         let par = Par {
-            threads: self.threads,
+            // Fewer threads if each thread's scratch would not fit the validated memory limit.
+            threads: program.threads_within_limit(self.threads),
             cancel,
+            workers: Some(&self.workers),
+        };
+        let oom_at_start = ExecError {
+            offset: 0,
+            kind: ExecErrorKind::OutOfMemory,
         };
         let mut stack: Vec<Arc<Value>> = Vec::new();
+        stack
+            .try_reserve_exact(program.stack_depth() as usize)
+            .map_err(|_| oom_at_start)?;
         let mut slots: Vec<Option<Arc<Value>>> = vec![None; 256];
-        let mut outputs = Vec::new();
+        let mut outputs: Vec<Arc<Value>> = Vec::new();
+        outputs
+            .try_reserve_exact(program.outputs().len())
+            .map_err(|_| oom_at_start)?;
         let total = p.instrs.len();
         for (index, instr) in p.instrs.iter().enumerate() {
             let offset = p.offsets[index];
@@ -289,9 +371,10 @@ impl Executor {
             match *instr {
                 Instr::Size { .. } => {}
                 Instr::Output => {
-                    // Validation guarantees the stack is not empty here.
+                    // Validation guarantees the stack is not empty here. Kept shared: a slot may
+                    // still hold the value (it is unwrapped at the end, when no slot does).
                     if let Some(v) = stack.pop() {
-                        outputs.push(Arc::try_unwrap(v).unwrap_or_else(|shared| (*shared).clone()));
+                        outputs.push(v);
                     }
                 }
                 Instr::Store(s) => slots[usize::from(s)] = stack.last().cloned(),
@@ -339,6 +422,24 @@ impl Executor {
             }
             observer.progress(index + 1, total);
         }
-        Ok(outputs)
+        drop((stack, slots));
+        self.pool.clear();
+        let end = ExecError {
+            offset: p.len,
+            kind: ExecErrorKind::OutOfMemory,
+        };
+        let mut values = Vec::new();
+        values
+            .try_reserve_exact(outputs.len())
+            .map_err(|_| end)?;
+        for v in outputs {
+            // Unique unless the observer kept a reference (a cache) or the same value was output
+            // twice; then it is copied, fallibly.
+            values.push(match Arc::try_unwrap(v) {
+                Ok(v) => v,
+                Err(shared) => try_clone(&shared).map_err(|_| end)?,
+            });
+        }
+        Ok(values)
     }
 }

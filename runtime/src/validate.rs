@@ -19,7 +19,10 @@ pub struct Limits {
     pub max_width: u32,
     pub max_height: u32,
     pub max_depth: u32,
-    /// Peak bytes of all live values plus the running operator's scratch.
+    /// Peak bytes the executor may hold on one thread: live values (outputs until the end), the
+    /// running operator's scratch, and the freed buffers its pool keeps for reuse. Each further
+    /// thread adds its operator's per-thread scratch; an executor with more threads than fit
+    /// runs the program on fewer ([`ValidatedProgram::threads_within_limit`]), with the same result.
     pub max_bytes: u64,
     /// Total work: the sum over operators of output samples × work per sample.
     pub max_fuel: u64,
@@ -208,6 +211,12 @@ pub struct ValidatedProgram {
     types: Vec<Option<ValueType>>,
     outputs: Vec<ValueType>,
     peak_bytes: u64,
+    /// The most per-thread scratch of any operator: each thread past the first adds at most this.
+    per_thread_bytes: u64,
+    /// The limit `peak_bytes` was checked against.
+    max_bytes: u64,
+    /// The deepest the stack gets.
+    stack_depth: u32,
     fuel: u64,
 }
 
@@ -226,9 +235,39 @@ impl ValidatedProgram {
         self.types.get(index).copied().flatten()
     }
 
-    /// Peak bytes of live values during execution, as validated against the limits.
+    /// Peak bytes the executor holds while running the program on one thread, as validated
+    /// against [`Limits::max_bytes`]: every live value (outputs are kept to the end; a value in a
+    /// slot and on the stack is one buffer), the running operator's scratch, and the freed
+    /// buffers the executor's pool may keep (bounded by the largest [`Pool::CAPACITY`] values
+    /// freed so far). Besides these the executor holds a few kilobytes of bookkeeping.
+    ///
+    /// [`Pool::CAPACITY`]: crate::exec::Pool::CAPACITY
     pub fn peak_bytes(&self) -> u64 {
         self.peak_bytes
+    }
+
+    /// [`ValidatedProgram::peak_bytes`] for a run on `threads` threads: each thread past the
+    /// first adds at most the largest per-thread scratch of any operator.
+    pub fn peak_bytes_at(&self, threads: usize) -> u64 {
+        let extra = threads.saturating_sub(1) as u64;
+        self.peak_bytes
+            .saturating_add(extra.saturating_mul(self.per_thread_bytes))
+    }
+
+    /// The most threads, up to `threads`, on which the program stays within the memory limit it
+    /// was validated against (at least 1: the one-thread peak was checked).
+    pub fn threads_within_limit(&self, threads: usize) -> usize {
+        let threads = threads.max(1);
+        if self.per_thread_bytes == 0 {
+            return threads;
+        }
+        let spare = self.max_bytes.saturating_sub(self.peak_bytes) / self.per_thread_bytes;
+        threads.min(usize::try_from(spare.saturating_add(1)).unwrap_or(usize::MAX))
+    }
+
+    /// The deepest the stack gets while the program runs.
+    pub fn stack_depth(&self) -> u32 {
+        self.stack_depth
     }
 
     pub fn fuel(&self) -> u64 {
@@ -278,6 +317,9 @@ impl Program {
         let mut refs: Vec<(u32, u64)> = Vec::new();
         let mut live: u64 = 0;
         let mut peak: u64 = 0;
+        let mut per_thread: u64 = 0;
+        let mut pool = PoolBound::default();
+        let mut stack_depth = 0usize;
         let mut fuel: u64 = 0;
         let mut size: Option<Shape> = None;
         let mut size_unused_at: Option<u32> = None;
@@ -355,12 +397,15 @@ impl Program {
                     } else {
                         ty.shape.samples().ok_or(fail(K::Overflow))?
                     };
-                    // While the operator runs, its inputs, its output and its scratch are all alive.
+                    // While the operator runs, its inputs, its output, its scratch and the buffers
+                    // the pool keeps are all alive.
                     let during = live
                         .checked_add(out_bytes)
                         .and_then(|b| b.checked_add(inferred.scratch_bytes))
+                        .and_then(|b| b.checked_add(pool.bytes()))
                         .ok_or(fail(K::Overflow))?;
                     peak = peak.max(during);
+                    per_thread = per_thread.max(inferred.scratch_per_thread);
                     if peak > limits.max_bytes {
                         return Err(fail(K::TooManyBytes {
                             needed: peak,
@@ -378,9 +423,14 @@ impl Program {
                         }));
                     }
                     for v in consumed {
-                        release(&mut refs, &mut live, v.id);
+                        // The executor hands the buffer of a field it frees to its pool.
+                        if release(&mut refs, &mut live, v.id) && v.ty.kind != Kind::Mesh {
+                            pool.freed(refs[v.id].1);
+                        }
                     }
                     refs.push((1, out_bytes));
+                    // (Now `live + pool` is at most `during − scratch`: the freed inputs moved
+                    // from `live` to the pool, so the peak needs no second check here.)
                     live += out_bytes;
                     push(
                         &mut stack,
@@ -400,8 +450,9 @@ impl Program {
                             limit: limits.max_outputs,
                         }));
                     }
+                    // The executor keeps every output to the end: its bytes stay live (and a
+                    // slot that still holds it shares the buffer, counted once).
                     outputs.push(v.ty);
-                    release(&mut refs, &mut live, v.id);
                 }
                 Instr::Store(s) => {
                     let slot = slots
@@ -435,6 +486,7 @@ impl Program {
                 }
             }
             types.push(produced);
+            stack_depth = stack_depth.max(stack.len());
         }
 
         let end = |kind| ValidateError {
@@ -455,6 +507,19 @@ impl Program {
         if let Some(s) = slots.iter().position(Option::is_some) {
             return Err(end(K::SlotLeftFull { slot: s as u8 }));
         }
+        // The run returns one owned value per output: a value output several times (or by a
+        // slot and the stack) is copied once per further output at the end.
+        let returned = outputs
+            .iter()
+            .try_fold(0u64, |sum, t| sum.checked_add(t.bytes()?))
+            .ok_or(end(K::Overflow))?;
+        peak = peak.max(returned);
+        if peak > limits.max_bytes {
+            return Err(end(K::TooManyBytes {
+                needed: peak,
+                limit: limits.max_bytes,
+            }));
+        }
         if outputs.len() as u32 != self.outputs {
             return Err(end(K::OutputCount {
                 declared: self.outputs,
@@ -466,6 +531,9 @@ impl Program {
             types,
             outputs,
             peak_bytes: peak,
+            per_thread_bytes: per_thread,
+            max_bytes: limits.max_bytes,
+            stack_depth: stack_depth as u32,
             fuel,
         })
     }
@@ -481,11 +549,37 @@ fn push(stack: &mut Vec<Sim>, v: Sim, limits: &Limits) -> Result<(), ValidateErr
     Ok(())
 }
 
-fn release(refs: &mut [(u32, u64)], live: &mut u64, id: usize) {
+/// Drops one reference to value `id`; returns whether that was the last (its bytes are freed).
+fn release(refs: &mut [(u32, u64)], live: &mut u64, id: usize) -> bool {
     let r = &mut refs[id];
     r.0 -= 1;
     if r.0 == 0 {
         *live -= r.1;
+    }
+    r.0 == 0
+}
+
+/// What the executor's buffer pool may hold: it keeps at most [`Pool::CAPACITY`] freed field
+/// buffers, each the buffer of a value freed earlier and reused only by an allocation of exactly
+/// its size, so the largest `CAPACITY` values freed so far bound it.
+///
+/// [`Pool::CAPACITY`]: crate::exec::Pool::CAPACITY
+#[derive(Default)]
+struct PoolBound {
+    largest: [u64; crate::exec::Pool::CAPACITY],
+}
+
+impl PoolBound {
+    fn freed(&mut self, bytes: u64) {
+        // `largest` is kept in descending order.
+        if let Some(i) = self.largest.iter().position(|&b| bytes > b) {
+            self.largest[i..].rotate_right(1);
+            self.largest[i] = bytes;
+        }
+    }
+
+    fn bytes(&self) -> u64 {
+        self.largest.iter().fold(0u64, |a, &b| a.saturating_add(b))
     }
 }
 

@@ -67,10 +67,7 @@ fn fast_blur_equals_its_reference_bit_for_bit() {
                     src.clone(),
                     radius,
                     passes,
-                    Par {
-                        threads: 2,
-                        cancel: None,
-                    },
+                    Par::new(2),
                 )
                 .unwrap();
                 let reference = box_blur_reference(&src, radius, passes);

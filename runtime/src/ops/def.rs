@@ -156,8 +156,12 @@ pub struct Inferred {
     pub ty: ValueType,
     /// Fuel per output sample (a rough count of inner-loop steps).
     pub work_per_sample: u64,
-    /// Temporary bytes the operator needs besides its inputs and output.
+    /// Temporary bytes the operator needs besides its inputs and output, whatever the thread
+    /// count.
     pub scratch_bytes: u64,
+    /// Temporary bytes each thread computing a part of the output holds on top of
+    /// `scratch_bytes` (the first thread's share is in `scratch_bytes`).
+    pub scratch_per_thread: u64,
 }
 
 impl Inferred {
@@ -166,6 +170,7 @@ impl Inferred {
             ty,
             work_per_sample,
             scratch_bytes: 0,
+            scratch_per_thread: 0,
         }
     }
 }

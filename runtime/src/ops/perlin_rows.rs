@@ -222,10 +222,7 @@ mod tests {
     use std::println;
 
     fn field(dims: u8, size: [u32; 3], p: &PerlinParams, threads: usize) -> Field {
-        let par = Par {
-            threads,
-            cancel: None,
-        };
+        let par = Par::new(threads);
         perlin_field(Shape::new(dims, size, 1), p, par).unwrap()
     }
 

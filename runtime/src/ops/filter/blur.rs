@@ -477,10 +477,7 @@ mod tests {
     use alloc::vec::Vec;
 
     fn par(threads: usize) -> Par<'static> {
-        Par {
-            threads,
-            cancel: None,
-        }
+        Par::new(threads)
     }
 
     #[test]

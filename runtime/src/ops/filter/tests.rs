@@ -38,10 +38,7 @@ pub(crate) fn apply(opcode: u8, lanes: &[f32], inputs: &[&Field], threads: usize
         params: lanes,
         inputs: &mut slots,
         out: inferred.ty,
-        par: Par {
-            threads,
-            cancel: None,
-        },
+        par: Par::new(threads),
         pool: &crate::exec::Pool::default(),
     };
     let value = (def.run)(&mut ctx).unwrap();

@@ -20,7 +20,7 @@
 use alloc::vec::Vec;
 use core::ops::Range;
 
-use crate::exec::{ExecError, ExecErrorKind};
+use crate::exec::ExecError;
 use crate::par::Par;
 
 /// Cell layers per slab. Larger slabs cost fewer numbered-twice layers; smaller ones balance
@@ -58,70 +58,19 @@ impl Slabs {
     }
 }
 
-fn cancelled() -> ExecError {
-    ExecError {
-        offset: 0,
-        kind: ExecErrorKind::Cancelled,
-    }
-}
-
-/// Runs `f(scratch, k, &mut items[k])` for every item, in parallel over contiguous runs of items,
-/// each thread with its own scratch from `init`. Stops at the first error (in item order).
+/// Runs `f(scratch, k, &mut items[k])` for every item, in parallel ([`Par::each`]: each thread
+/// takes the next untaken item), each thread with its own scratch from `init`. Stops at the first
+/// error.
 pub fn par_each<T, S, I, F>(par: &Par<'_>, items: &mut [T], init: I, f: F) -> Result<(), ExecError>
 where
     T: Send,
     I: Fn() -> Result<S, ExecError> + Sync,
     F: Fn(&mut S, usize, &mut T) -> Result<(), ExecError> + Sync,
 {
-    let run = |first: usize, run: &mut [T]| -> Result<(), ExecError> {
-        let mut scratch = init()?;
-        for (j, item) in run.iter_mut().enumerate() {
-            if par.is_cancelled() {
-                return Err(cancelled());
-            }
-            f(&mut scratch, first + j, item)?;
-        }
-        Ok(())
-    };
-    let threads = par.threads.clamp(1, items.len().max(1));
-    if threads == 1 {
-        return run(0, items);
-    }
-    spawn(threads, items, &run)
-}
-
-#[cfg(feature = "std")]
-fn spawn<T, R>(threads: usize, items: &mut [T], run: &R) -> Result<(), ExecError>
-where
-    T: Send,
-    R: Fn(usize, &mut [T]) -> Result<(), ExecError> + Sync,
-{
-    let per = items.len().div_ceil(threads);
-    std::thread::scope(|s| {
-        let handles: Vec<_> = items
-            .chunks_mut(per)
-            .enumerate()
-            .map(|(t, chunk)| s.spawn(move || run(t * per, chunk)))
-            .collect();
-        let mut result = Ok(());
-        for h in handles {
-            // A panicking worker is a bug in the runtime, not bad input: propagate it.
-            let r = h.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
-            if result.is_ok() {
-                result = r;
-            }
-        }
-        result
+    let count = items.len();
+    par.each(items.iter_mut().enumerate(), count, init, |scratch, (k, item)| {
+        f(scratch, k, item)
     })
-}
-
-#[cfg(not(feature = "std"))]
-fn spawn<T, R>(_threads: usize, items: &mut [T], run: &R) -> Result<(), ExecError>
-where
-    T: Send,
-    R: Fn(usize, &mut [T]) -> Result<(), ExecError> + Sync,
-{
-    run(0, items)
 }
 
 /// Splits `buf` into consecutive pieces of the given lengths.
@@ -168,10 +117,7 @@ mod tests {
     fn items_are_visited_once_in_order_on_any_thread_count() {
         for threads in [1, 2, 3, 8] {
             let mut items = vec![0usize; 7];
-            let par = Par {
-                threads,
-                cancel: None,
-            };
+            let par = Par::new(threads);
             par_each(
                 &par,
                 &mut items,

@@ -653,10 +653,7 @@ fn one_two_and_three_threads_give_the_same_bits() {
     let layer = Standin(default_layer());
     let paint_with = |threads| {
         let mut f = Field::try_new(ValueType::cube(n, 4).shape).unwrap();
-        let par = Par {
-            threads,
-            cancel: None,
-        };
+        let par = Par::new(threads);
         paint(&mut f, &par, &default_gradient()).unwrap();
         paint(&mut f, &par, &layer).unwrap();
         f.into_vec().iter().map(|v| v.to_bits()).collect::<Vec<_>>()

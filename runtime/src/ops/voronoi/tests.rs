@@ -7,10 +7,7 @@ use crate::{Encoder, Executor, Limits, Program};
 const MODES: [VoronoiMode; 3] = [VoronoiMode::F1, VoronoiMode::F2, VoronoiMode::F2MinusF1];
 
 fn par(threads: usize) -> Par<'static> {
-    Par {
-        threads,
-        cancel: None,
-    }
+    Par::new(threads)
 }
 
 /// The accelerated field for `points`, checked against the brute force bit for bit.

@@ -16,10 +16,7 @@ impl SkyElement for Standin {
 
 fn default_cube(n: u32, clouds: bool) -> Field {
     let mut f = Field::try_new(ValueType::cube(n, 4).shape).unwrap();
-    let par = Par {
-        threads: 8,
-        cancel: None,
-    };
+    let par = Par::new(8);
     paint(&mut f, &par, &default_gradient()).unwrap();
     paint(&mut f, &par, &Sun::from_params(&default_lanes(op("sun")))).unwrap();
     if clouds {
