@@ -199,9 +199,7 @@ fn try_clone(value: &Value) -> Result<Value, ExecError> {
         v.extend_from_slice(src);
         Ok(v)
     }
-    let field = |f: &Field| {
-        Field::from_vec(f.shape(), copy(f.data())?).ok_or_else(oom)
-    };
+    let field = |f: &Field| Field::from_vec(f.shape(), copy(f.data())?).ok_or_else(oom);
     Ok(match value {
         Value::Field(f) => Value::Field(field(f)?),
         Value::Cube(f) => Value::Cube(field(f)?),
@@ -429,9 +427,7 @@ impl Executor {
             kind: ExecErrorKind::OutOfMemory,
         };
         let mut values = Vec::new();
-        values
-            .try_reserve_exact(outputs.len())
-            .map_err(|_| end)?;
+        values.try_reserve_exact(outputs.len()).map_err(|_| end)?;
         for v in outputs {
             // Unique unless the observer kept a reference (a cache) or the same value was output
             // twice; then it is copied, fallibly.

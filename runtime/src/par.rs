@@ -567,7 +567,8 @@ mod tests {
             let mut out = vec![0.0f32; 64];
             par.blocks(&mut out, 4, 1, |first, rows| {
                 let mut inner = [0.0f32; 8];
-                par.blocks(&mut inner, 1, 1, |i, v| v[0] = i as f32).unwrap();
+                par.blocks(&mut inner, 1, 1, |i, v| v[0] = i as f32)
+                    .unwrap();
                 rows.fill(first as f32 + inner[7] + round as f32);
             })
             .unwrap();

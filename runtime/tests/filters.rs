@@ -63,13 +63,7 @@ fn fast_blur_equals_its_reference_bit_for_bit() {
         for radius in [0.0, 0.02, 0.1, 0.25] {
             for passes in [1, 3] {
                 let src = noise(shape, 3);
-                let fast = box_blur(
-                    src.clone(),
-                    radius,
-                    passes,
-                    Par::new(2),
-                )
-                .unwrap();
+                let fast = box_blur(src.clone(), radius, passes, Par::new(2)).unwrap();
                 let reference = box_blur_reference(&src, radius, passes);
                 let same = fast
                     .data()

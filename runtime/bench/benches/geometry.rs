@@ -22,7 +22,7 @@ use std::time::Duration;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use grotto_runtime::encode::ParamValue;
 use grotto_runtime::rng::{hash3, unit_f32};
-use grotto_runtime::{Executor, Field, Shape, Value, ops};
+use grotto_runtime::{Field, Shape, Value, ops};
 
 const THRESHOLD: f32 = 0.5;
 
@@ -100,7 +100,7 @@ impl Ours {
             ParamValue::Num(1.0),
             ParamValue::Num(3.0),
         ];
-        let out = Executor::with_threads(threads)
+        let out = grotto_runtime_bench::executor(threads)
             .run_op(def, &params, None, vec![Some(self.volume.clone())])
             .unwrap();
         out.mesh().unwrap().triangle_count()

@@ -18,10 +18,34 @@
 use std::sync::Arc;
 
 use grotto_runtime::ops::ParamDefault;
+use grotto_runtime::par::Workers;
 use grotto_runtime::{
     Encoder, Executor, Field, Limits, OpDef, ParamValue, Program, Shape, ValidatedProgram, Value,
     codec, ops,
 };
+
+thread_local! {
+    /// One worker pool per thread count, started once: as an editor or a command line keeps
+    /// one executor's threads for all its work, so the benchmarks do not time thread start-up.
+    static WORKERS: std::cell::RefCell<Vec<Workers>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// An executor on `threads` threads: persistent worker threads shared by every call, and a fresh
+/// (empty) buffer pool, so each call faults in the memory it allocates as a first call would.
+pub fn executor(threads: usize) -> Executor {
+    WORKERS.with(|w| {
+        let mut pools = w.borrow_mut();
+        let pool = match pools.iter().find(|p| p.threads() == threads) {
+            Some(p) => p.clone(),
+            None => {
+                let p = Workers::new(threads);
+                pools.push(p.clone());
+                p
+            }
+        };
+        Executor::with_workers(&pool)
+    })
+}
 
 /// A 2D shape `n × n` with `channels` channels.
 pub fn square(n: u32, channels: u8) -> Shape {
@@ -191,7 +215,7 @@ impl Call {
         size: Option<Shape>,
         inputs: Vec<Option<Arc<Value>>>,
     ) -> Value {
-        Executor::with_threads(threads)
+        executor(threads)
             .run_op(self.def, &self.values(), size, inputs)
             .unwrap_or_else(|e| panic!("{} refused the benchmark's call: {e:?}", self.def.name))
     }
@@ -249,9 +273,7 @@ pub fn load(bytes: &[u8]) -> ValidatedProgram {
 
 /// Runs a program, returning its outputs.
 pub fn run_program(program: &ValidatedProgram, threads: usize) -> Vec<Value> {
-    Executor::with_threads(threads)
-        .run(program)
-        .expect("bench programs run")
+    executor(threads).run(program).expect("bench programs run")
 }
 
 /// The sky of §3.9 on a cube map of `face × face` faces: sky gradient → sun → cloud layer.

@@ -27,9 +27,11 @@ pub fn infer_perlin(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
     let (_seed, _freq, octaves) = (p.u32(), p.u32(), p.u32());
     let size = ctx.size()?;
     let mut inferred = Inferred::new(ValueType::field(size), 4 * u64::from(octaves));
-    // Per octave and x: u, fade(u), a run, and the corner hashes of each thread's cache.
+    // Per octave and x: u, fade(u) and a run; and each thread's cache of the corner hashes.
     let corners = 1u64 << size.dims.min(3);
-    inferred.scratch_bytes = u64::from(octaves) * u64::from(size.width()) * (24 + 4 * corners);
+    let per_x = u64::from(octaves) * u64::from(size.width());
+    inferred.scratch_per_thread = per_x * 4 * corners;
+    inferred.scratch_bytes = per_x * 24 + inferred.scratch_per_thread;
     Ok(inferred)
 }
 

@@ -87,7 +87,7 @@ pub fn infer(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
     // A leaf evaluates about 10–30 candidates per sample with two operations each.
     let work = if mode == 0 { 24 } else { 48 };
     let mut inferred = Inferred::new(ValueType::field(shape), work);
-    inferred.scratch_bytes = accel::scratch_bytes(shape, count);
+    (inferred.scratch_bytes, inferred.scratch_per_thread) = accel::scratch_bytes(shape, count);
     Ok(inferred)
 }
 

@@ -132,6 +132,17 @@ fn surface_bound(
     ValueType::mesh(tris as u32, verts.min(u64::from(u32::MAX)) as u32)
 }
 
+/// Bytes that replacing a mesh's normals by `mode` needs besides the mesh of type `ty`: for face
+/// normals the welded mesh `welded` (of at most `welded_vertices`) lives on while its unwelded
+/// copy (`ty`) is built; the smooth modes sum into one vector per vertex.
+fn normals_scratch(mode: NormalMode, ty: &ValueType, welded: ValueType) -> u64 {
+    match mode {
+        NormalMode::Face => welded.bytes().unwrap_or(u64::MAX),
+        NormalMode::Average | NormalMode::Area => 12 * u64::from(ty.max_vertices()),
+        NormalMode::Gradient => 0,
+    }
+}
+
 fn infer_surface(ctx: &InferCtx<'_>, scheme: &Scheme) -> Result<Inferred, TypeError> {
     let t = ctx.input(0)?;
     require_dims(&t, ONLY_3D)?;
@@ -140,14 +151,24 @@ fn infer_surface(ctx: &InferCtx<'_>, scheme: &Scheme) -> Result<Inferred, TypeEr
     let voxels = t.shape.samples().ok_or(TypeError::Overflow)?;
     // Fuel: a mesh counts as one sample, so its work is the whole grid's.
     let mut inferred = Inferred::new(ty, voxels.saturating_mul(4));
-    // The sign words (a bit per sample), each thread's vertex-index arrays (counted for two
-    // threads; more threads need w·h·4·arrays bytes each), and a grey copy of a colour volume.
+    // The sign words (a bit per sample), a few words per slab, a grey copy of a colour volume,
+    // and each thread's vertex-index arrays (pass 2) or extra layer of sign words (pass 1).
     let [w, h, d] = t.shape.size.map(u64::from);
     let signs = w.div_ceil(64) * 8 * h * d;
+    let slabs = 96 * d.div_ceil(weld::SLAB as u64);
     let arrays = (2 * scheme.in_layer.len() + scheme.cross.len()) as u64;
-    let ids = 2 * arrays * w * h * 4;
+    let ids = (arrays * w * h * 4).max(w.div_ceil(64) * 8 * h);
     let grey = if t.shape.channels > 1 { voxels * 4 } else { 0 };
-    inferred.scratch_bytes = signs + ids + grey;
+    let welded = surface_bound(
+        t.shape.size,
+        scheme,
+        NormalMode::Gradient,
+        ctx.max_triangles,
+    );
+    let normals = normals_scratch(mode, &ty, welded);
+    // The index arrays are freed before the normals are replaced.
+    inferred.scratch_bytes = signs + slabs + grey + ids.max(normals);
+    inferred.scratch_per_thread = ids;
     Ok(inferred)
 }
 
@@ -225,7 +246,10 @@ pub fn infer_terrain(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
         w * h
     };
     let ty = ValueType::mesh(tris as u32, verts.min(u64::from(u32::MAX)) as u32);
-    Ok(Inferred::new(ty, w * h * 16))
+    let mut inferred = Inferred::new(ty, w * h * 16);
+    let welded = ValueType::mesh(tris as u32, (w * h).min(u64::from(u32::MAX)) as u32);
+    inferred.scratch_bytes = normals_scratch(mode, &ty, welded);
+    Ok(inferred)
 }
 
 /// Terrain (G7, §3.14): a `w × h` height map (grey) becomes a grid of `2·(w − 1)·(h − 1)`

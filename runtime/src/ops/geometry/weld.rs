@@ -68,9 +68,12 @@ where
     F: Fn(&mut S, usize, &mut T) -> Result<(), ExecError> + Sync,
 {
     let count = items.len();
-    par.each(items.iter_mut().enumerate(), count, init, |scratch, (k, item)| {
-        f(scratch, k, item)
-    })
+    par.each(
+        items.iter_mut().enumerate(),
+        count,
+        init,
+        |scratch, (k, item)| f(scratch, k, item),
+    )
 }
 
 /// Splits `buf` into consecutive pieces of the given lengths.

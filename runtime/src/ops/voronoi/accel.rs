@@ -56,9 +56,11 @@ fn block_rows(shape: Shape) -> usize {
     }
 }
 
-/// Temporary bytes for `count` points on `shape`: the buckets, and per block being computed the
-/// candidate lists of every level, two bound buffers and the leaf's axis tables.
-pub(super) fn scratch_bytes(shape: Shape, count: u32) -> u64 {
+/// Temporary bytes for `count` points on `shape`: `(all, per_thread)`. All: the points, the
+/// buckets (start offsets, a cursor per bucket while sorting, the sorted coordinates), and one
+/// thread's share; each thread computing a block holds the candidate lists of every level (and
+/// the list of levels), two bound buffers and the leaf's axis tables.
+pub(super) fn scratch_bytes(shape: Shape, count: u32) -> (u64, u64) {
     let leaf = leaf_size(shape.dims);
     let extent = bucket_extent(shape, leaf, count);
     let buckets: u64 = bucket_count(shape, extent)
@@ -72,8 +74,11 @@ pub(super) fn scratch_bytes(shape: Shape, count: u32) -> u64 {
         })
         .max()
         .unwrap_or(0);
-    let per_point = 12 + 12 * (depth + 2) + 8 + 3 * 4 * LANES as u64;
-    8 * (buckets + 1) + u64::from(count) * per_point
+    let count = u64::from(count);
+    let levels = (depth + 2).max(16) * size_of::<Cands>() as u64;
+    let per_thread = levels + count * (12 * (depth + 2) + 8 + 3 * 4 * LANES as u64);
+    let shared = 12 * count + 4 * (buckets + 1) + 4 * buckets + 12 * count;
+    (shared + per_thread, per_thread)
 }
 
 /// An allocation failed inside a block.
@@ -307,7 +312,7 @@ impl<'g> Search<'g> {
             ));
         }
         if self.levels.len() <= level + 1 {
-            self.levels.try_reserve(1).map_err(|_| Oom)?;
+            self.levels.try_reserve_exact(1).map_err(|_| Oom)?;
             self.levels.push(Cands::default());
         }
         let mut m = 0.0f32;

@@ -45,7 +45,7 @@ impl Tables {
     pub fn reserve(&mut self, n: usize) -> Result<(), Oom> {
         for t in [&mut self.x, &mut self.y, &mut self.z] {
             if t.len() < n {
-                t.try_reserve(n - t.len()).map_err(|_| Oom)?;
+                t.try_reserve_exact(n - t.len()).map_err(|_| Oom)?;
                 t.resize(n, [0.0; LANES]);
             }
         }
