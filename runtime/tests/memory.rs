@@ -458,8 +458,9 @@ fn resident_memory_stays_within_the_reported_peak() {
             "case {case}: resident grew by {used} KiB, the reported peak is {} KiB",
             accounted / 1024
         );
-        // The report is not vacuous: the program really did hold most of what it reported.
-        assert!(used * 1024 >= accounted / 2, "case {case}: {report}");
+        // Not vacuous: the child really ran the program at that size. (The reported peak is an
+        // upper bound: an operator that writes in place is counted with a fresh output.)
+        assert!(used * 1024 >= accounted / 4, "case {case}: {report}");
     }
 }
 

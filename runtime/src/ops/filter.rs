@@ -15,6 +15,7 @@
 mod blur;
 #[cfg(target_arch = "x86_64")]
 mod blur_sse2;
+mod fused;
 
 pub use blur::{blur_radii, box_blur, box_blur_axis, box_blur_reference, run_length};
 
@@ -30,17 +31,18 @@ pub const SLOPE_UNIT: f32 = 0.0625;
 pub fn infer_blur(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
     let t = ctx.input(0)?;
     let mut p = Params::new(ctx.params);
-    let (_radius, passes) = (p.f32(), p.u32());
+    let (radius, passes) = (p.f32(), p.u32());
     let mut inferred = Inferred::new(t, 4 * u64::from(passes) * u64::from(t.shape.dims));
-    // One temporary field for the separable passes, and for one thread the x pass's column
-    // buffer (at most 2w + 5 columns of eight rows) or the y/z pass's row of accumulators.
-    let columns = (2 * u64::from(t.shape.width()) + 5) * 32;
-    let line = columns.max(t.shape.row_len() as u64 * 4);
-    inferred.scratch_bytes = t
-        .shape
-        .bytes()
-        .and_then(|b| b.checked_add(line))
-        .ok_or(TypeError::Overflow)?;
+    #[cfg(feature = "fast")]
+    {
+        (inferred.scratch_bytes, inferred.scratch_per_thread) = blur::blur_scratch(t.shape, radius);
+    }
+    // The reference keeps the field of the current axis beside the next one's.
+    #[cfg(not(feature = "fast"))]
+    {
+        let _ = radius;
+        inferred.scratch_bytes = t.shape.bytes().ok_or(TypeError::Overflow)?;
+    }
     Ok(inferred)
 }
 
@@ -70,17 +72,18 @@ pub fn run_blur(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     // Without `fast`: the plain reference, the same bits (tested) in far less code.
     #[cfg(not(feature = "fast"))]
     {
-        let out = box_blur_reference(ctx.field(0), radius, passes);
+        let out = blur::try_box_blur_reference(ctx.field(0), radius, passes)?;
         Ok(ctx.wrap(out))
     }
     #[cfg(feature = "fast")]
     {
         let src = ctx.take_field(0)?;
-        // The scratch field comes from the executor's pool (every value of it is written before
-        // it is read) and goes back to it.
-        let scratch = ctx.alloc_out_for_overwrite()?;
-        let (out, scratch) = blur::box_blur_with(src, scratch, radius, passes, ctx.par)?;
-        ctx.pool.give(scratch.into_vec());
+        // A scratch field (3D, the largest radii) comes from the executor's pool: every value of
+        // it is written before it is read. It is freed afterwards rather than pooled, so that the
+        // pool only ever holds buffers of freed values (what validation accounts for).
+        let out = blur::blur_owned(src, radius, passes, ctx.par, || {
+            ctx.alloc_out_for_overwrite()
+        })?;
         Ok(ctx.wrap(out))
     }
 }

@@ -105,7 +105,7 @@ pub fn run_length(r: usize) -> usize {
 }
 
 /// The weight of one sample of a window of radius `r`.
-fn weight(r: usize) -> f32 {
+pub(super) fn weight(r: usize) -> f32 {
     1.0 / (2 * r + 1) as f32
 }
 
@@ -113,14 +113,69 @@ fn weight(r: usize) -> f32 {
 const AXIS_ORDER: [usize; 3] = [0, 2, 1];
 
 /// Box blur of `src` (every channel), `passes` times, with wrap: the arithmetic of the module docs.
-/// Writes into `src`'s buffer and allocates one field of scratch.
+/// Writes into `src`'s buffer; 1D and 2D fields need only a few rows of scratch per thread
+/// (`fused.rs`), 3D fields and the largest radii one field of scratch.
 pub fn box_blur(src: Field, radius: f32, passes: u32, par: Par<'_>) -> Result<Field, ExecError> {
-    let scratch = Field::try_new(src.shape()).map_err(|_| oom())?;
-    box_blur_with(src, scratch, radius, passes, par).map(|(out, _)| out)
+    let shape = src.shape();
+    blur_owned(src, radius, passes, par, || {
+        Field::try_new(shape).map_err(|_| oom())
+    })
 }
 
-/// [`box_blur`] with the scratch field given (any contents, `src`'s shape): the executor passes a
-/// recycled buffer, so a blur faults in no fresh pages. Returns the result and the scratch.
+/// Whether a blur of `shape` with `radius` runs in place (`fused.rs`) rather than through a
+/// scratch field: decided by the shape and radius alone, so validation can account for it.
+fn in_place(shape: Shape, radii: [usize; 3]) -> bool {
+    shape.dims <= 2 && super::fused::ring_fits(shape.height() as usize, radii[1])
+}
+
+/// Scratch bytes of a blur of `shape` with `radius`: `(one thread, each further thread)`.
+#[cfg(feature = "fast")]
+pub fn blur_scratch(shape: Shape, radius: f32) -> (u64, u64) {
+    let radii = blur_radii(shape, radius);
+    let (w, ch) = (shape.width() as usize, usize::from(shape.channels));
+    if radii == [0; 3] {
+        return (0, 0);
+    }
+    if in_place(shape, radii) {
+        return super::fused::scratch(w, ch, radii[0], radii[1]);
+    }
+    // The field, and per thread the x pass's column buffer or a y/z pass's row of sums.
+    let per_thread = XScratch::bytes(w, ch, radii[0]).max(shape.row_len() as u64 * 4);
+    let field = shape.bytes().unwrap_or(u64::MAX);
+    (field.saturating_add(per_thread), per_thread)
+}
+
+/// [`box_blur`] with the scratch field, when one is needed, made by `scratch` (the executor takes
+/// a recycled buffer from its pool, so the blur faults in no fresh pages).
+pub fn blur_owned(
+    src: Field,
+    radius: f32,
+    passes: u32,
+    par: Par<'_>,
+    scratch: impl FnOnce() -> Result<Field, ExecError>,
+) -> Result<Field, ExecError> {
+    let shape = src.shape();
+    let radii = blur_radii(shape, radius);
+    if passes == 0 || radii == [0; 3] {
+        return Ok(src);
+    }
+    if in_place(shape, radii) {
+        let mut f = src;
+        let (w, h, ch) = (
+            shape.width() as usize,
+            shape.height() as usize,
+            usize::from(shape.channels),
+        );
+        for _ in 0..passes {
+            super::fused::pass(f.data_mut(), w, h, ch, radii[0], radii[1], par)?;
+        }
+        return Ok(f);
+    }
+    box_blur_with(src, scratch()?, radius, passes, par).map(|(out, _)| out)
+}
+
+/// The blur through a scratch field (any contents, `src`'s shape): separate x, z, y passes, each
+/// from one field into the other. Returns the result and the scratch.
 pub fn box_blur_with(
     src: Field,
     scratch: Field,
@@ -326,30 +381,91 @@ fn vertical_run(
     }
 }
 
+/// Rows per block of the x pass: about 64 KiB, a multiple of the SSE2 kernel's 8.
+pub(super) fn x_block_rows(row_len: usize) -> usize {
+    (65_536 / row_len.max(1)).next_multiple_of(8).max(8)
+}
+
 /// The x pass: rows are independent, so blocks of rows of any size compute the same values.
 fn x_pass(src: &Field, dst: &mut Field, r: usize, par: Par<'_>) -> Result<(), Cancelled> {
     let shape = src.shape();
     let (w, ch) = (shape.width() as usize, usize::from(shape.channels));
     let row_len = shape.row_len();
-    let block_rows = (65_536 / row_len.max(1)).next_multiple_of(8).max(8);
     let src = src.data();
-    par.blocks(dst.data_mut(), row_len, block_rows, |first, rows| {
-        let input = &src[first * row_len..first * row_len + rows.len()];
-        match ch {
-            1 => x_rows_grey(input, rows, w, r),
-            2 => x_rows::<2>(input, rows, w, r),
-            3 => x_rows::<3>(input, rows, w, r),
-            _ => x_rows::<4>(input, rows, w, r),
+    par.blocks_with(
+        dst.data_mut(),
+        row_len,
+        x_block_rows(row_len),
+        || Ok(XScratch::default()),
+        |xs, first, rows| {
+            let input = &src[first * row_len..first * row_len + rows.len()];
+            x_rows_any(input, rows, w, ch, r, xs);
+        },
+    )
+}
+
+/// What the x kernels keep between calls: the SSE2 kernel's column buffer (grey fields).
+#[derive(Debug, Default)]
+pub(super) struct XScratch {
+    #[cfg(target_arch = "x86_64")]
+    cols: super::blur_sse2::Columns,
+}
+
+impl XScratch {
+    /// Scratch for rows of `w` samples of `ch` channels and radius `r`, allocated now.
+    pub fn new(w: usize, ch: usize, r: usize) -> Result<Self, ExecError> {
+        let mut xs = XScratch::default();
+        #[cfg(target_arch = "x86_64")]
+        if ch == 1 && r > 0 && !xs.cols.reserve(w, r) {
+            return Err(oom());
         }
-    })
+        let _ = (w, ch, r);
+        Ok(xs)
+    }
+
+    /// The bytes [`XScratch::new`] allocates.
+    #[cfg(feature = "fast")]
+    pub fn bytes(w: usize, ch: usize, r: usize) -> u64 {
+        #[cfg(target_arch = "x86_64")]
+        if ch == 1 && r > 0 {
+            return super::blur_sse2::Columns::bytes(w, r);
+        }
+        let _ = (w, ch, r);
+        0
+    }
+}
+
+/// `dst` = whole rows of `src` (`w` samples of `ch` channels each) blurred along x with radius
+/// `r`, or copied for `r = 0`.
+pub(super) fn x_rows_any(
+    src: &[f32],
+    dst: &mut [f32],
+    w: usize,
+    ch: usize,
+    r: usize,
+    xs: &mut XScratch,
+) {
+    if r == 0 {
+        dst.copy_from_slice(src);
+        return;
+    }
+    match ch {
+        1 => x_rows_grey(src, dst, w, r, xs),
+        2 => x_rows::<2>(src, dst, w, r),
+        3 => x_rows::<3>(src, dst, w, r),
+        _ => x_rows::<4>(src, dst, w, r),
+    }
 }
 
 /// Grey rows: eight at a time through SSE2 where available, the rest interleaved four by four.
-fn x_rows_grey(src: &[f32], dst: &mut [f32], w: usize, r: usize) {
+fn x_rows_grey(src: &[f32], dst: &mut [f32], w: usize, r: usize, xs: &mut XScratch) {
     #[cfg(target_arch = "x86_64")]
-    let done = super::blur_sse2::x_rows_grey8(src, dst, w, r, run_length(r));
+    let done = super::blur_sse2::x_rows_grey8(src, dst, w, r, run_length(r), &mut xs.cols);
     #[cfg(not(target_arch = "x86_64"))]
-    let done = 0;
+    let done = {
+        let _ = xs;
+        0
+    };
     x_rows::<1>(&src[done * w..], &mut dst[done * w..], w, r);
 }
 
@@ -424,23 +540,49 @@ fn x_group<const CH: usize, const G: usize>(
 pub fn box_blur_reference(src: &Field, radius: f32, passes: u32) -> Field {
     let radii = blur_radii(src.shape(), radius);
     let mut cur = src.clone();
+    let mut next = src.clone();
     for _ in 0..passes {
         for axis in AXIS_ORDER {
             if radii[axis] > 0 {
-                cur = reference_axis(&cur, axis, radii[axis]);
+                reference_axis(&cur, &mut next, axis, radii[axis]);
+                core::mem::swap(&mut cur, &mut next);
             }
         }
     }
     cur
 }
 
-/// One axis of the reference.
-fn reference_axis(src: &Field, axis: usize, r: usize) -> Field {
+/// [`box_blur_reference`] with its two fields allocated fallibly: the operator without `fast`.
+#[cfg(any(test, not(feature = "fast")))]
+pub(super) fn try_box_blur_reference(
+    src: &Field,
+    radius: f32,
+    passes: u32,
+) -> Result<Field, ExecError> {
+    let radii = blur_radii(src.shape(), radius);
+    let mut cur = Field::try_new(src.shape()).map_err(|_| oom())?;
+    cur.data_mut().copy_from_slice(src.data());
+    if passes == 0 || radii == [0; 3] {
+        return Ok(cur);
+    }
+    let mut next = Field::try_new(src.shape()).map_err(|_| oom())?;
+    for _ in 0..passes {
+        for axis in AXIS_ORDER {
+            if radii[axis] > 0 {
+                reference_axis(&cur, &mut next, axis, radii[axis]);
+                core::mem::swap(&mut cur, &mut next);
+            }
+        }
+    }
+    Ok(cur)
+}
+
+/// One axis of the reference, from `src` into `out` (same shape; every value is written).
+fn reference_axis(src: &Field, out: &mut Field, axis: usize, r: usize) {
     let shape = src.shape();
     let [w, h, d] = shape.size.map(|s| s as usize);
     let (n, ch) = (shape.size[axis] as usize, usize::from(shape.channels));
     let (run, k) = (run_length(r), weight(r));
-    let mut out = src.clone();
     let index = |p: [usize; 3], c: usize| ((p[2] * h + p[1]) * w + p[0]) * ch + c;
     for start in (0..w * h * d).map(|s| [s % w, s / w % h, s / (w * h)]) {
         if start[axis] != 0 {
@@ -466,7 +608,6 @@ fn reference_axis(src: &Field, axis: usize, r: usize) -> Field {
             }
         }
     }
-    out
 }
 
 #[cfg(test)]
@@ -529,12 +670,55 @@ mod tests {
         }
     }
 
+    /// The in-place passes of `fused.rs` on chunkings with every kind of edge: several runs per
+    /// chunk, a last chunk shorter than a run or than the window (all its rows from halos), a
+    /// height that is not a multiple of the run; and one radius too large for the ring (the
+    /// scratch-field passes).
+    #[test]
+    fn in_place_passes_equal_the_reference_on_any_chunking() {
+        let cases: &[(Shape, f32, bool)] = &[
+            (Shape::d2(50, 300, 1), 0.02, true),
+            (Shape::d2(33, 200, 4), 0.05, true),
+            (Shape::d2(40, 130, 2), 0.03, true),
+            (Shape::d2(9, 1000, 1), 0.004, true),
+            (Shape::d2(17, 70, 3), 0.1, false),
+            (Shape::d2(64, 4, 1), 0.25, false),
+            // No y radius: x in place through a copy of each block.
+            (Shape::d2(300, 1, 4), 0.1, true),
+            (Shape::new(1, [1000, 1, 1], 1), 0.05, true),
+        ];
+        for (i, &(shape, radius, fits)) in cases.iter().enumerate() {
+            let ry = blur_radii(shape, radius)[1];
+            assert_eq!(
+                super::super::fused::ring_fits(shape.height() as usize, ry),
+                fits,
+                "case {i}"
+            );
+            let src = noise(shape, 40 + i as u32);
+            let want = box_blur_reference(&src, radius, 2);
+            assert_eq!(
+                try_box_blur_reference(&src, radius, 2).unwrap().data(),
+                want.data()
+            );
+            for threads in [1, 2, 3, 4, 8] {
+                let got = box_blur(src.clone(), radius, 2, par(threads)).unwrap();
+                let same = got
+                    .data()
+                    .iter()
+                    .zip(want.data())
+                    .all(|(a, b)| a.to_bits() == b.to_bits());
+                assert!(same, "case {i} {shape:?} r {radius} threads {threads}");
+            }
+        }
+    }
+
     #[test]
     fn single_axis_passes_equal_the_reference() {
         let src = noise(Shape::new(3, [40, 30, 140], 1), 7);
         for axis in 0..3 {
             let r = [5, 3, 60][axis];
-            let want = reference_axis(&src, axis, r);
+            let mut want = Field::try_new(src.shape()).unwrap();
+            reference_axis(&src, &mut want, axis, r);
             let mut got = Field::try_new(src.shape()).unwrap();
             box_blur_axis(&src, &mut got, axis, r, par(2)).unwrap();
             assert_eq!(got.data(), want.data(), "axis {axis}");

@@ -29,32 +29,85 @@ const G: usize = 8;
 #[derive(Clone, Copy)]
 struct Column(__m128, __m128);
 
+/// The transposed columns of a group of eight rows, kept by the caller so that a pass allocates
+/// them once per thread, not once per group.
+#[derive(Default)]
+pub struct Columns(Vec<Column>);
+
+impl core::fmt::Debug for Columns {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_tuple("Columns").field(&self.0.len()).finish()
+    }
+}
+
+impl Columns {
+    /// Columns −r .. w + r, and 4 more so the last tile may read past the row's end.
+    pub fn len_for(w: usize, r: usize) -> usize {
+        w + 2 * r + 5
+    }
+
+    /// Bytes of the buffer for rows of `w` samples and radius `r`.
+    #[cfg(feature = "fast")]
+    pub fn bytes(w: usize, r: usize) -> u64 {
+        (Self::len_for(w, r) * size_of::<Column>()) as u64
+    }
+
+    /// Makes room for rows of `w` samples and radius `r`; `false` if the allocation failed.
+    pub fn reserve(&mut self, w: usize, r: usize) -> bool {
+        let len = Self::len_for(w, r);
+        if self.0.len() < len {
+            if self.0.try_reserve_exact(len - self.0.len()).is_err() {
+                return false;
+            }
+            self.0.resize(len, Column(zero(), zero()));
+        }
+        true
+    }
+}
+
+fn zero() -> __m128 {
+    // SAFETY: SSE2 is part of the x86_64 baseline (see `x_rows_grey8`).
+    unsafe { _mm_setzero_ps() }
+}
+
 /// Blurs the leading groups of eight rows of `src` (rows of `w` values) into `dst` along x with
-/// radius `r` and runs of `run` samples (a multiple of 8). Returns how many rows it did: a
-/// multiple of 8, or 0 if its buffer could not be allocated (the caller does the rest).
-pub fn x_rows_grey8(src: &[f32], dst: &mut [f32], w: usize, r: usize, run: usize) -> usize {
+/// radius `r` and runs of `run` samples (a multiple of 8), using `cols` as its buffer. Returns how
+/// many rows it did: a multiple of 8, or 0 if the buffer could not be allocated (the caller does
+/// the rest).
+pub fn x_rows_grey8(
+    src: &[f32],
+    dst: &mut [f32],
+    w: usize,
+    r: usize,
+    run: usize,
+    cols: &mut Columns,
+) -> usize {
     // SAFETY: `x_rows_grey8_sse2` only needs SSE2, which every x86_64 CPU has (it is part of the
     // target's baseline features, so this module is never compiled for a CPU without it).
-    unsafe { x_rows_grey8_sse2(src, dst, w, r, run) }
+    unsafe { x_rows_grey8_sse2(src, dst, w, r, run, cols) }
 }
 
 #[target_feature(enable = "sse2")]
-fn x_rows_grey8_sse2(src: &[f32], dst: &mut [f32], w: usize, r: usize, run: usize) -> usize {
+fn x_rows_grey8_sse2(
+    src: &[f32],
+    dst: &mut [f32],
+    w: usize,
+    r: usize,
+    run: usize,
+    cols: &mut Columns,
+) -> usize {
     let groups = (dst.len() / w.max(1)).min(src.len() / w.max(1)) / G;
-    // Columns −r .. w + r, and 4 more so the last tile may read past the row's end.
-    let len = w + 2 * r + 5;
-    let mut t: Vec<Column> = Vec::new();
-    if groups == 0 || t.try_reserve_exact(len).is_err() {
+    if groups == 0 || !cols.reserve(w, r) {
         return 0;
     }
-    t.resize(len, Column(_mm_setzero_ps(), _mm_setzero_ps()));
+    let t = &mut cols.0[..Columns::len_for(w, r)];
     for (s, d) in src
         .chunks_exact(G * w)
         .zip(dst.chunks_exact_mut(G * w))
         .take(groups)
     {
-        fill(&mut t, s, w, r);
-        blur_group(&t, d, w, r, run);
+        fill(t, s, w, r);
+        blur_group(t, d, w, r, run);
     }
     groups * G
 }
