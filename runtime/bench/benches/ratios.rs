@@ -1,7 +1,7 @@
 //! The performance targets, measured side by side in one run, printed as markdown tables.
 //!
 //! ```text
-//! cargo bench -p grotto-runtime-bench --bench ratios [-- ROUNDS]
+//! cargo bench -p grotto-runtime-bench --bench ratios [-- ROUNDS] [-- WORD...]
 //! ```
 //!
 //! Absolute times on a shared machine drift by 15–40 % over minutes, so a ratio of two criterion
@@ -11,7 +11,12 @@
 //! measurement repeats a case enough times to last about 10 ms and averages; each run is timed on
 //! its own, so building its inputs (fresh copies for in-place operators) and dropping its output
 //! are not timed, as in the criterion benchmarks. Allocating an operator's output is timed: a
-//! program pays it too.
+//! program pays it too. Every call gets a fresh executor (an empty buffer pool, as a program's
+//! first operator has) on worker threads started once (as an editor's or a command's executor
+//! keeps them).
+//!
+//! Words (any argument that is not a number or a flag) keep only the targets whose description
+//! contains one of them (`-- blur gradient`), and only the cases those need.
 //!
 //! A grotto case whose output is constant, or equal to its input, is flagged: on a branch where an
 //! operator is still a placeholder its ratios are meaningless and are reported as pending.
@@ -22,21 +27,29 @@
 )]
 #![allow(
     clippy::expect_used,
+    clippy::unwrap_used,
     reason = "a benchmark whose setup fails should stop loudly"
 )]
 
+use std::sync::Arc;
 use std::time::Instant;
 
-use grotto_runtime::{Field, Shape};
+use grotto_runtime::encode::ParamValue;
+use grotto_runtime::{Field, Shape, Value, ops};
 use grotto_runtime_bench::{
-    Call, Memcpy, blur_radius, case_inputs, check_harness, field_of, input_field, load,
-    per_sample_cases, run_program, samples, sky_program, square, texture_program,
+    Call, Memcpy, SHARPEN_3X3, blur_radius, case_inputs, check_harness, cube, executor, field_of,
+    input_field, load, per_sample_cases, run_program, samples, sky_program, square,
+    texture_program,
 };
 
 #[path = "../common/peers.rs"]
 mod peers;
+#[path = "../common/volumes.rs"]
+mod volumes;
 
 const N: u32 = 1024;
+/// Volumes of the geometry cases.
+const V: usize = 128;
 /// How long one measurement should last.
 const MEASUREMENT_S: f64 = 0.010;
 const MAX_REPEATS: usize = 32;
@@ -48,6 +61,7 @@ struct Case {
     name: String,
     samples: u64,
     timer: Timer,
+    /// Runs per measurement, set by the first measurement.
     repeats: usize,
     /// Seconds per run, one entry per round.
     times: Vec<f64>,
@@ -61,13 +75,11 @@ fn constant(f: &Field) -> bool {
 }
 
 /// A generator (no inputs). Dropping the output is not timed.
-fn generator(name: &str, call: Call, threads: usize, shape: Shape) -> Case {
-    let warning =
-        constant(field_of(&call.generate(threads, shape))).then_some("output is constant");
+fn generator(name: &str, call: Call, threads: usize, shape: Shape) -> Pending {
+    let check = call.clone();
     Case::new(
         name,
         samples(shape),
-        warning,
         Box::new(move || {
             let start = Instant::now();
             let out = call.generate(threads, shape);
@@ -75,24 +87,20 @@ fn generator(name: &str, call: Call, threads: usize, shape: Shape) -> Case {
             drop(out);
             s
         }),
+        Box::new(move || {
+            constant(field_of(&check.generate(threads, shape))).then_some("output is constant")
+        }),
     )
 }
 
 /// An operator on fresh copies of `fields` (input 0 written in place). Each run gets copies made
 /// just before it, outside the timing, so every run starts from the same cache state.
-fn in_place(name: &str, call: Call, threads: usize, fields: Vec<Field>) -> Case {
-    let out = call.run(threads, None, case_inputs(&fields));
-    let warning = if field_of(&out) == &fields[0] {
-        Some("output equals input")
-    } else if constant(field_of(&out)) {
-        Some("output is constant")
-    } else {
-        None
-    };
+fn in_place(name: &str, call: Call, threads: usize, fields: Vec<Field>) -> Pending {
+    let samples = samples(fields[0].shape());
+    let (check, check_fields) = (call.clone(), fields.clone());
     Case::new(
         name,
-        samples(fields[0].shape()),
-        warning,
+        samples,
         Box::new(move || {
             let inputs = case_inputs(&fields);
             let start = Instant::now();
@@ -101,52 +109,92 @@ fn in_place(name: &str, call: Call, threads: usize, fields: Vec<Field>) -> Case 
             drop(out);
             s
         }),
-    )
-}
-
-/// A peer crate's generator on an `n × n` grid.
-fn peer(name: &str, n: u32, f: impl Fn(usize) -> Vec<f32> + 'static) -> Case {
-    Case::new(
-        name,
-        u64::from(n) * u64::from(n),
-        None,
         Box::new(move || {
-            let start = Instant::now();
-            let out = f(std::hint::black_box(n as usize));
-            let s = start.elapsed().as_secs_f64();
-            drop(out);
-            s
+            let out = check.run(threads, None, case_inputs(&check_fields));
+            let Some(out) = out.field() else {
+                return None;
+            };
+            if out == &check_fields[0] {
+                Some("output equals input")
+            } else if constant(out) {
+                Some("output is constant")
+            } else {
+                None
+            }
         }),
     )
 }
 
+/// A mesh operator (marching cubes or tetrahedra at their defaults: smoothed, gradient normals)
+/// on a shared volume, which it only reads.
+fn surface(name: &str, op: &'static str, threads: usize, n: usize, data: &[f32]) -> Pending {
+    let shape = Shape::new(3, [n as u32; 3], 1);
+    let volume = Arc::new(Value::Field(Field::from_vec(shape, data.to_vec()).unwrap()));
+    let def = ops::by_name(op).unwrap();
+    let params = [
+        ParamValue::Num(volumes::THRESHOLD),
+        ParamValue::Num(1.0),
+        ParamValue::Num(3.0),
+    ];
+    Case::new(
+        name,
+        (n * n * n) as u64,
+        Box::new(move || {
+            let start = Instant::now();
+            let out = executor(threads)
+                .run_op(def, &params, None, vec![Some(volume.clone())])
+                .unwrap();
+            let s = start.elapsed().as_secs_f64();
+            drop(out);
+            s
+        }),
+        Box::new(|| None),
+    )
+}
+
+/// A peer's run over `samples` samples.
+fn peer(name: &str, samples: u64, mut f: impl FnMut() -> usize + 'static) -> Pending {
+    Case::new(
+        name,
+        samples,
+        Box::new(move || {
+            let start = Instant::now();
+            std::hint::black_box(f());
+            start.elapsed().as_secs_f64()
+        }),
+        Box::new(|| None),
+    )
+}
+
+/// A peer crate's generator on an `n × n` grid.
+fn peer_noise(name: &str, n: u32, f: impl Fn(usize) -> Vec<f32> + 'static) -> Pending {
+    peer(name, u64::from(n) * u64::from(n), move || {
+        f(std::hint::black_box(n as usize)).len()
+    })
+}
+
 /// A copy of the bytes of a field of `shape` into a preallocated buffer.
-fn memcpy(name: &str, shape: Shape) -> Case {
+fn memcpy(name: &str, shape: Shape) -> Pending {
     let mut m = Memcpy::new(shape);
     Case::new(
         name,
         samples(shape),
-        None,
         Box::new(move || {
             let start = Instant::now();
             m.run();
             start.elapsed().as_secs_f64()
         }),
+        Box::new(|| None),
     )
 }
 
 /// A whole program (loaded once, outside the timing).
-fn program(name: &str, bytes: &[u8], threads: usize, samples: u64) -> Case {
-    let p = load(bytes);
-    let outs = run_program(&p, threads);
-    let warning = outs
-        .iter()
-        .any(|v| constant(field_of(v)))
-        .then_some("an output is constant");
+fn program(name: &str, bytes: &[u8], threads: usize, samples: u64) -> Pending {
+    let p = Arc::new(load(bytes));
+    let check = Arc::clone(&p);
     Case::new(
         name,
         samples,
-        warning,
         Box::new(move || {
             let start = Instant::now();
             let outs = run_program(&p, threads);
@@ -154,26 +202,47 @@ fn program(name: &str, bytes: &[u8], threads: usize, samples: u64) -> Case {
             drop(outs);
             s
         }),
+        Box::new(move || {
+            run_program(&check, threads)
+                .iter()
+                .any(|v| v.field().is_some_and(constant))
+                .then_some("an output is constant")
+        }),
     )
 }
 
+/// Checks a case's output once it is known to be measured (placeholders, constant outputs).
+type Check = Box<dyn FnOnce() -> Option<&'static str>>;
+
+struct Pending {
+    case: Case,
+    check: Option<Check>,
+}
+
 impl Case {
-    fn new(name: &str, samples: u64, warning: Option<&'static str>, mut timer: Timer) -> Case {
-        // Warm up (page faults, lazy tables), then size a measurement to MEASUREMENT_S.
-        timer();
+    fn new(name: &str, samples: u64, timer: Timer, check: Check) -> Pending {
+        Pending {
+            case: Case {
+                name: name.to_string(),
+                samples,
+                timer,
+                repeats: 0,
+                times: Vec::new(),
+                warning: None,
+            },
+            check: Some(check),
+        }
+    }
+
+    /// Warms up (page faults, lazy tables, the worker threads) and sizes a measurement to
+    /// `MEASUREMENT_S`.
+    fn calibrate(&mut self) {
+        (self.timer)();
         let once = (0..3)
-            .map(|_| timer())
+            .map(|_| (self.timer)())
             .fold(f64::INFINITY, f64::min)
             .max(1e-7);
-        let repeats = ((MEASUREMENT_S / once).ceil() as usize).clamp(1, MAX_REPEATS);
-        Case {
-            name: name.to_string(),
-            samples,
-            timer,
-            repeats,
-            times: Vec::new(),
-            warning,
-        }
+        self.repeats = ((MEASUREMENT_S / once).ceil() as usize).clamp(1, MAX_REPEATS);
     }
 
     fn measure(&mut self) {
@@ -204,16 +273,44 @@ struct Ratio {
     percent: bool,
 }
 
-struct Cases(Vec<Case>);
+#[derive(Default)]
+struct Plan {
+    cases: Vec<Pending>,
+    ratios: Vec<Ratio>,
+}
 
-impl Cases {
-    fn add(&mut self, case: Case) -> usize {
-        eprintln!(
-            "  {:<40} {:>3} runs per measurement",
-            case.name, case.repeats
-        );
-        self.0.push(case);
-        self.0.len() - 1
+impl Plan {
+    fn add(&mut self, case: Pending) -> usize {
+        self.cases.push(case);
+        self.cases.len() - 1
+    }
+
+    fn ratio(&mut self, what: impl Into<String>, slow: usize, fast: usize, target: f64) {
+        self.ratios.push(Ratio {
+            what: what.into(),
+            slow,
+            fast,
+            target,
+            percent: false,
+        });
+    }
+
+    fn percent(&mut self, what: impl Into<String>, slow: usize, fast: usize, target: f64) {
+        self.ratios.push(Ratio {
+            what: what.into(),
+            slow,
+            fast,
+            target,
+            percent: true,
+        });
+    }
+
+    /// Two threads against one: both cases from `make(threads)`.
+    fn threads(&mut self, what: &str, make: impl Fn(usize) -> Pending) -> usize {
+        let one = self.add(make(1));
+        let two = self.add(make(2));
+        self.ratio(format!("{what}: 2 threads vs 1"), one, two, 1.8);
+        one
     }
 }
 
@@ -227,6 +324,239 @@ fn load_average() -> Option<f64> {
         .ok()
 }
 
+/// Every case and target.
+fn plan() -> Plan {
+    let grey = square(N, 1);
+    let rgba = square(N, 4);
+    let mut p = Plan::default();
+
+    // Noise: 6 octaves, 4 base cells across, the same grid.
+    let perlin = || {
+        Call::new("perlin")
+            .num("seed", 1.0)
+            .num("frequency", peers::FREQUENCY)
+            .num("octaves", f32::from(peers::OCTAVES))
+    };
+    let perlin1 = p.threads("perlin fBm", |t| {
+        generator(&format!("grotto perlin fBm t{t}"), perlin(), t, grey)
+    });
+    let fnl = p.add(peer_noise(
+        "FastNoiseLite Perlin FBm",
+        N,
+        peers::fastnoise_fbm,
+    ));
+    let simd_fbm = p.add(peer_noise("simdnoise fbm_2d", N, peers::simdnoise_fbm));
+    let noise_rs_fbm = p.add(peer_noise("noise-rs Fbm<Perlin>", N, peers::noise_rs_fbm));
+    p.ratio("perlin fBm vs FastNoiseLite", fnl, perlin1, 4.0);
+    p.ratio("perlin fBm vs simdnoise fbm_2d", simd_fbm, perlin1, 1.0);
+    p.ratio(
+        "perlin fBm vs noise-rs Fbm<Perlin> (no target)",
+        noise_rs_fbm,
+        perlin1,
+        0.0,
+    );
+    p.threads("white noise", |t| {
+        generator(
+            &format!("grotto white noise t{t}"),
+            Call::new("white_noise"),
+            t,
+            grey,
+        )
+    });
+    p.threads("midpoint", |t| {
+        generator(
+            &format!("grotto midpoint t{t}"),
+            Call::new("midpoint"),
+            t,
+            grey,
+        )
+    });
+
+    // Voronoi: ~256 cells over the grid, F1.
+    const CELLS: u32 = 256;
+    let voronoi = || {
+        Call::new("voronoi")
+            .num("seed", 1.0)
+            .num("count", CELLS as f32)
+    };
+    let voronoi1 = p.threads("voronoi F1 256", |t| {
+        generator(&format!("grotto voronoi F1 256 t{t}"), voronoi(), t, grey)
+    });
+    let worley = p.add(peer_noise("noise-rs Worley 16×16", N, |n| {
+        peers::noise_rs_worley(n, CELLS)
+    }));
+    let cellular = p.add(peer_noise("simdnoise cellular_2d 16×16", N, |n| {
+        peers::simdnoise_cellular(n, CELLS)
+    }));
+    p.ratio("voronoi F1 vs noise-rs Worley", worley, voronoi1, 4.0);
+    p.ratio(
+        "voronoi F1 vs simdnoise cellular_2d",
+        cellular,
+        voronoi1,
+        0.5,
+    );
+
+    // Blur, one pass, the whole operator, against memcpy of the same bytes.
+    let memcpy_grey = p.add(memcpy("memcpy grey (4 MiB)", grey));
+    let memcpy_rgba = p.add(memcpy("memcpy rgba (16 MiB)", rgba));
+    for (shape, copy, name) in [(grey, memcpy_grey, "grey"), (rgba, memcpy_rgba, "rgba")] {
+        let field = input_field(shape, 1);
+        for px in [1, 4, 16, 64] {
+            let call = || {
+                Call::new("blur")
+                    .num("radius", blur_radius(px, N))
+                    .num("passes", 1.0)
+            };
+            let make = |t| {
+                in_place(
+                    &format!("grotto blur r{px}px {name} t{t}"),
+                    call(),
+                    t,
+                    vec![field.clone()],
+                )
+            };
+            let one = if px == 16 {
+                p.threads(&format!("blur r{px}px {name}"), make)
+            } else {
+                p.add(make(1))
+            };
+            p.percent(
+                format!("blur r{px}px {name}, one pass, vs memcpy"),
+                copy,
+                one,
+                0.5,
+            );
+        }
+    }
+    // The other filters.
+    p.threads("edges grey", |t| {
+        in_place(
+            &format!("grotto edges grey t{t}"),
+            Call::new("edges"),
+            t,
+            vec![input_field(grey, 1)],
+        )
+    });
+    p.threads("convolve 3×3 rgba", |t| {
+        in_place(
+            &format!("grotto convolve 3×3 rgba t{t}"),
+            Call::new("convolve").kernel("kernel", 2, 3, &SHARPEN_3X3),
+            t,
+            vec![input_field(rgba, 1)],
+        )
+    });
+
+    // Per-sample operators against memcpy of the same output bytes (RGBA).
+    for (name, call, fields) in per_sample_cases(N) {
+        let make = |t| {
+            in_place(
+                &format!("grotto {name} rgba t{t}"),
+                call.clone(),
+                t,
+                fields.clone(),
+            )
+        };
+        let one = if matches!(name, "add" | "gradient" | "mix") {
+            p.threads(&format!("{name} rgba"), make)
+        } else {
+            p.add(make(1))
+        };
+        p.percent(
+            format!("{name} vs memcpy of its output"),
+            memcpy_rgba,
+            one,
+            0.5,
+        );
+    }
+
+    // Warps and normal maps.
+    p.threads("warp grey", |t| {
+        in_place(
+            &format!("grotto warp grey t{t}"),
+            Call::new("warp"),
+            t,
+            vec![input_field(grey, 1)],
+        )
+    });
+    p.threads("displace rgba by grey", |t| {
+        in_place(
+            &format!("grotto displace rgba t{t}"),
+            Call::new("displace"),
+            t,
+            vec![input_field(rgba, 1), input_field(grey, 2)],
+        )
+    });
+    p.threads("normal map grey → rgb", |t| {
+        in_place(
+            &format!("grotto normal_map t{t}"),
+            Call::new("normal_map").num("strength", 4.0),
+            t,
+            vec![input_field(grey, 1)],
+        )
+    });
+
+    // Volumes and meshes (128³).
+    let volume = input_field(cube(V as u32), 1);
+    for name in ["threshold", "falloff", "tunnel"] {
+        p.threads(&format!("{name} 128³"), |t| {
+            in_place(
+                &format!("grotto {name} 128³ t{t}"),
+                Call::new(name),
+                t,
+                vec![volume.clone()],
+            )
+        });
+    }
+    p.threads("terrain 1024²", |t| {
+        in_place(
+            &format!("grotto terrain 1024² t{t}"),
+            Call::new("terrain"),
+            t,
+            vec![input_field(grey, 1)],
+        )
+    });
+    for (shape, data) in [("sphere", volumes::sphere(V)), ("noise", volumes::noise(V))] {
+        let voxels = (V * V * V) as u64;
+        let mut nets = volumes::SurfaceNets::new(V, &data);
+        let fsn = p.add(peer(
+            &format!("fast-surface-nets {shape} 128³"),
+            voxels,
+            move || nets.run(),
+        ));
+        for (op, short) in [("marching_cubes", "MC"), ("marching_tetrahedra", "MT")] {
+            let one = p.threads(&format!("{short} {shape} 128³"), |t| {
+                surface(
+                    &format!("grotto {short} {shape} 128³ t{t}"),
+                    op,
+                    t,
+                    V,
+                    &data,
+                )
+            });
+            p.ratio(
+                format!("{short} {shape} 128³ vs fast-surface-nets (voxels/s)"),
+                fsn,
+                one,
+                1.0,
+            );
+        }
+    }
+
+    // Whole programs: the texture tree at 1024², the sky of §3.9 on 256² and 512² cube maps.
+    let tree = texture_program(N);
+    p.threads("texture tree 1024²", |t| {
+        program(&format!("texture tree t{t}"), &tree, t, samples(grey))
+    });
+    for face in [256, 512] {
+        let sky = sky_program(face);
+        let texels = 6 * u64::from(face) * u64::from(face);
+        p.threads(&format!("sky→sun→clouds 6×{face}²"), |t| {
+            program(&format!("sky→sun→clouds 6×{face}² t{t}"), &sky, t, texels)
+        });
+    }
+    p
+}
+
 fn main() {
     let load_before = load_average();
     // `cargo bench` passes `--bench` (and criterion-style flags): the first number is ROUNDS.
@@ -238,165 +568,41 @@ fn main() {
         .find_map(|a| a.parse().ok())
         .unwrap_or(if benching { 21 } else { 1 })
         .max(1);
+    let words: Vec<String> = args
+        .iter()
+        .filter(|a| !a.starts_with('-') && a.parse::<f64>().is_err())
+        .map(|a| a.to_lowercase())
+        .collect();
     check_harness();
-    let grey = square(N, 1);
-    let rgba = square(N, 4);
-    let mut ratios = Vec::new();
-    let mut ratio = |what: String, slow, fast, target, percent| {
-        ratios.push(Ratio {
-            what,
-            slow,
-            fast,
-            target,
-            percent,
-        })
-    };
 
     eprintln!("preparing cases (1024², one thread unless t2):");
-    let mut c = Cases(Vec::new());
-
-    // Noise: 6 octaves, 4 base cells across, the same grid.
-    let perlin = || {
-        Call::new("perlin")
-            .num("seed", 1.0)
-            .num("frequency", peers::FREQUENCY)
-            .num("octaves", f32::from(peers::OCTAVES))
-    };
-    let perlin1 = c.add(generator("grotto perlin fBm", perlin(), 1, grey));
-    let perlin2 = c.add(generator("grotto perlin fBm t2", perlin(), 2, grey));
-    let fnl = c.add(peer("FastNoiseLite Perlin FBm", N, peers::fastnoise_fbm));
-    let simd_fbm = c.add(peer("simdnoise fbm_2d", N, peers::simdnoise_fbm));
-    let noise_rs_fbm = c.add(peer("noise-rs Fbm<Perlin>", N, peers::noise_rs_fbm));
-    ratio(
-        "perlin fBm vs FastNoiseLite".into(),
-        fnl,
-        perlin1,
-        4.0,
-        false,
-    );
-    ratio(
-        "perlin fBm vs simdnoise fbm_2d".into(),
-        simd_fbm,
-        perlin1,
-        1.0,
-        false,
-    );
-    ratio(
-        "perlin fBm vs noise-rs Fbm<Perlin> (no target)".into(),
-        noise_rs_fbm,
-        perlin1,
-        0.0,
-        false,
-    );
-
-    // Voronoi: ~256 cells over the grid, F1.
-    const CELLS: u32 = 256;
-    let voronoi = || {
-        Call::new("voronoi")
-            .num("seed", 1.0)
-            .num("count", CELLS as f32)
-    };
-    let voronoi1 = c.add(generator("grotto voronoi F1 256", voronoi(), 1, grey));
-    let voronoi2 = c.add(generator("grotto voronoi F1 256 t2", voronoi(), 2, grey));
-    let worley = c.add(peer("noise-rs Worley 16×16", N, |n| {
-        peers::noise_rs_worley(n, CELLS)
-    }));
-    let cellular = c.add(peer("simdnoise cellular_2d 16×16", N, |n| {
-        peers::simdnoise_cellular(n, CELLS)
-    }));
-    ratio(
-        "voronoi F1 vs noise-rs Worley".into(),
-        worley,
-        voronoi1,
-        4.0,
-        false,
-    );
-    ratio(
-        "voronoi F1 vs simdnoise cellular_2d".into(),
-        cellular,
-        voronoi1,
-        0.5,
-        false,
-    );
-
-    // Blur, one pass, against memcpy of the same bytes.
-    let memcpy_grey = c.add(memcpy("memcpy grey (4 MiB)", grey));
-    let memcpy_rgba = c.add(memcpy("memcpy rgba (16 MiB)", rgba));
-    let mut blur16_rgba = 0;
-    for (shape, copy, name) in [(grey, memcpy_grey, "grey"), (rgba, memcpy_rgba, "rgba")] {
-        let field = input_field(shape, 1);
-        for px in [1, 4, 16, 64] {
-            let call = Call::new("blur")
-                .num("radius", blur_radius(px, N))
-                .num("passes", 1.0);
-            let i = c.add(in_place(
-                &format!("grotto blur r{px}px {name}"),
-                call,
-                1,
-                vec![field.clone()],
-            ));
-            ratio(
-                format!("blur r{px}px {name}, one pass, vs memcpy"),
-                copy,
-                i,
-                0.5,
-                true,
-            );
-            if px == 16 && name == "rgba" {
-                blur16_rgba = i;
+    let Plan { cases, ratios } = plan();
+    let ratios: Vec<Ratio> = ratios
+        .into_iter()
+        .filter(|r| {
+            let what = r.what.to_lowercase();
+            words.is_empty() || words.iter().any(|w| what.contains(w.as_str()))
+        })
+        .collect();
+    // Only the cases the chosen targets need; their indices are remapped.
+    let mut index = vec![usize::MAX; cases.len()];
+    let mut chosen = Vec::new();
+    for (i, mut pending) in cases.into_iter().enumerate() {
+        if ratios.iter().any(|r| r.slow == i || r.fast == i) {
+            if let Some(check) = pending.check.take() {
+                pending.case.warning = check();
             }
+            pending.case.calibrate();
+            eprintln!(
+                "  {:<44} {:>3} runs per measurement",
+                pending.case.name, pending.case.repeats
+            );
+            index[i] = chosen.len();
+            chosen.push(pending.case);
         }
     }
-    let blur_call = || Call::new("blur").num("radius", blur_radius(16, N));
-    let blur16_rgba2 = c.add(in_place(
-        "grotto blur r16px rgba t2",
-        blur_call(),
-        2,
-        vec![input_field(rgba, 1)],
-    ));
+    let mut cases = chosen;
 
-    // Per-sample operators against memcpy of the same output bytes (RGBA).
-    let mut add1 = 0;
-    for (name, call, fields) in per_sample_cases(N) {
-        let i = c.add(in_place(&format!("grotto {name} rgba"), call, 1, fields));
-        ratio(
-            format!("{name} vs memcpy of its output"),
-            memcpy_rgba,
-            i,
-            0.5,
-            true,
-        );
-        if name == "add" {
-            add1 = i;
-        }
-    }
-    let add2 = {
-        let (_, call, fields) = per_sample_cases(N).swap_remove(0);
-        c.add(in_place("grotto add rgba t2", call, 2, fields))
-    };
-
-    // The texture tree end to end.
-    let tree = texture_program(N);
-    let tree1 = c.add(program("texture tree", &tree, 1, samples(grey)));
-    let tree2 = c.add(program("texture tree t2", &tree, 2, samples(grey)));
-    // The sky of §3.9 on a 256² cube map.
-    let sky = sky_program(256);
-    let texels = 6 * 256 * 256;
-    let sky1 = c.add(program("sky→sun→clouds 6×256²", &sky, 1, texels));
-    let sky2 = c.add(program("sky→sun→clouds 6×256² t2", &sky, 2, texels));
-
-    for (what, one, two) in [
-        ("perlin fBm", perlin1, perlin2),
-        ("voronoi F1 256", voronoi1, voronoi2),
-        ("blur r16px rgba", blur16_rgba, blur16_rgba2),
-        ("add rgba", add1, add2),
-        ("texture tree", tree1, tree2),
-        ("sky→sun→clouds 6×256²", sky1, sky2),
-    ] {
-        ratio(format!("{what}: 2 threads vs 1"), one, two, 1.8, false);
-    }
-
-    let mut cases = c.0;
     eprintln!("measuring {} cases × {rounds} rounds", cases.len());
     let start = Instant::now();
     for r in 0..rounds {
@@ -429,10 +635,11 @@ fn main() {
     println!("| target | measured (quartiles) | target | met |");
     println!("| --- | --- | --- | --- |");
     for r in &ratios {
-        let per_round = cases[r.slow]
+        let (slow, fast) = (index[r.slow], index[r.fast]);
+        let per_round = cases[slow]
             .times
             .iter()
-            .zip(&cases[r.fast].times)
+            .zip(&cases[fast].times)
             .map(|(s, f)| s / f)
             .collect();
         let (q1, med, q3) = quartiles(per_round);
@@ -443,7 +650,7 @@ fn main() {
                 format!("{v:.2}×")
             }
         };
-        let pending = [r.slow, r.fast]
+        let pending = [slow, fast]
             .iter()
             .find_map(|&i| cases[i].warning.map(|w| (&cases[i].name, w)));
         let measured = if pending.is_some() {
@@ -465,7 +672,7 @@ fn main() {
         println!("| {} | {measured} | {target} | {met} |", r.what);
     }
 
-    println!("\n| case | median ms | Mpx/s | runs per measurement | note |");
+    println!("\n| case | median ms | M samples/s | runs per measurement | note |");
     println!("| --- | ---: | ---: | ---: | --- |");
     for case in &cases {
         let (_, med, _) = quartiles(case.times.clone());
