@@ -216,11 +216,24 @@ impl Mesh {
 pub struct AllocError;
 
 /// Allocates `len` zeroed floats, or fails without aborting.
+///
+/// Through `alloc_zeroed` (calloc) rather than allocate-then-fill: a large block fresh from the
+/// operating system is already zero, so it is not written twice (the fill cost a whole extra
+/// pass over every freshly allocated field).
+#[allow(unsafe_code, reason = "a zeroed allocation handed to Vec; see SAFETY")]
 pub fn try_zeroed(len: usize) -> Result<Vec<f32>, AllocError> {
-    let mut data = Vec::new();
-    data.try_reserve_exact(len).map_err(|_| AllocError)?;
-    data.resize(len, 0.0);
-    Ok(data)
+    let layout = core::alloc::Layout::array::<f32>(len).map_err(|_| AllocError)?;
+    if layout.size() == 0 {
+        return Ok(Vec::new());
+    }
+    // SAFETY: the layout has a non-zero size.
+    let ptr = unsafe { alloc::alloc::alloc_zeroed(layout) }.cast::<f32>();
+    if ptr.is_null() {
+        return Err(AllocError);
+    }
+    // SAFETY: `ptr` comes from the global allocator with the layout of `len` floats (the layout
+    // a `Vec<f32>` of capacity `len` uses), and all its bytes are zero, which is `0.0f32`.
+    Ok(unsafe { Vec::from_raw_parts(ptr, len, len) })
 }
 
 /// An owned field.

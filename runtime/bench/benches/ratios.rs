@@ -18,6 +18,11 @@
 //! Words (any argument that is not a number or a flag) keep only the targets whose description
 //! contains one of them (`-- blur gradient`), and only the cases those need.
 //!
+//! `--cpu-time` times one-thread cases by the measuring thread's CPU clock instead of the wall
+//! clock, for a shared machine: a case then counts only the time it ran, not the time other
+//! processes held its core (it still shares caches and memory bandwidth with them). Two-thread
+//! cases, and ratios between one and two threads, always use the wall clock.
+//!
 //! A grotto case whose output is constant, or equal to its input, is flagged: on a branch where an
 //! operator is still a placeholder its ratios are meaningless and are reported as pending.
 #![allow(
@@ -54,17 +59,63 @@ const V: usize = 128;
 const MEASUREMENT_S: f64 = 0.010;
 const MAX_REPEATS: usize = 32;
 
-/// Runs a case once; returns the seconds of the timed part.
-type Timer = Box<dyn FnMut() -> f64>;
+/// Runs a case once; returns the seconds of the timed part by the wall clock and by the
+/// thread's CPU clock.
+type Timer = Box<dyn FnMut() -> Secs>;
+
+#[derive(Clone, Copy, Default)]
+struct Secs {
+    wall: f64,
+    cpu: f64,
+}
+
+/// A wall-clock and a thread-CPU-clock reading.
+#[derive(Clone, Copy)]
+struct Stamp {
+    wall: Instant,
+    cpu: f64,
+}
+
+/// Seconds of CPU time the calling thread has used.
+fn thread_cpu_s() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; the clock id is a constant the kernel knows.
+    #[allow(unsafe_code, reason = "the thread CPU clock has no std API")]
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+impl Stamp {
+    fn now() -> Stamp {
+        Stamp {
+            wall: Instant::now(),
+            cpu: thread_cpu_s(),
+        }
+    }
+
+    /// Seconds since `self`, by both clocks.
+    fn elapsed(&self) -> Secs {
+        Secs {
+            wall: self.wall.elapsed().as_secs_f64(),
+            cpu: thread_cpu_s() - self.cpu,
+        }
+    }
+}
 
 struct Case {
     name: String,
     samples: u64,
+    /// Threads it runs on (1: its time may be taken by the CPU clock).
+    threads: usize,
     timer: Timer,
     /// Runs per measurement, set by the first measurement.
     repeats: usize,
     /// Seconds per run, one entry per round.
-    times: Vec<f64>,
+    times: Vec<Secs>,
     /// Why this case's numbers cannot be trusted yet (a placeholder operator).
     warning: Option<&'static str>,
 }
@@ -79,11 +130,12 @@ fn generator(name: &str, call: Call, threads: usize, shape: Shape) -> Pending {
     let check = call.clone();
     Case::new(
         name,
+        threads,
         samples(shape),
         Box::new(move || {
-            let start = Instant::now();
+            let start = Stamp::now();
             let out = call.generate(threads, shape);
-            let s = start.elapsed().as_secs_f64();
+            let s = start.elapsed();
             drop(out);
             s
         }),
@@ -100,12 +152,13 @@ fn in_place(name: &str, call: Call, threads: usize, fields: Vec<Field>) -> Pendi
     let (check, check_fields) = (call.clone(), fields.clone());
     Case::new(
         name,
+        threads,
         samples,
         Box::new(move || {
             let inputs = case_inputs(&fields);
-            let start = Instant::now();
+            let start = Stamp::now();
             let out = call.run(threads, None, inputs);
-            let s = start.elapsed().as_secs_f64();
+            let s = start.elapsed();
             drop(out);
             s
         }),
@@ -125,6 +178,28 @@ fn in_place(name: &str, call: Call, threads: usize, fields: Vec<Field>) -> Pendi
     )
 }
 
+/// [`in_place`] with a freed buffer of the output's size in the executor's pool, as an operator
+/// inside a chain of fields of one size gets (the buffer is made and faulted in untimed).
+fn pooled(name: &str, call: Call, fields: Vec<Field>, out: Shape) -> Pending {
+    let samples = samples(fields[0].shape());
+    Case::new(
+        name,
+        1,
+        samples,
+        Box::new(move || {
+            let inputs = case_inputs(&fields);
+            let e = executor(1);
+            e.recycle(Value::Field(input_field(out, 5)));
+            let start = Stamp::now();
+            let out = call.run_on(&e, None, inputs);
+            let s = start.elapsed();
+            drop(out);
+            s
+        }),
+        Box::new(|| None),
+    )
+}
+
 /// A mesh operator (marching cubes or tetrahedra at their defaults: smoothed, gradient normals)
 /// on a shared volume, which it only reads.
 fn surface(name: &str, op: &'static str, threads: usize, n: usize, data: &[f32]) -> Pending {
@@ -138,13 +213,14 @@ fn surface(name: &str, op: &'static str, threads: usize, n: usize, data: &[f32])
     ];
     Case::new(
         name,
+        threads,
         (n * n * n) as u64,
         Box::new(move || {
-            let start = Instant::now();
+            let start = Stamp::now();
             let out = executor(threads)
                 .run_op(def, &params, None, vec![Some(volume.clone())])
                 .unwrap();
-            let s = start.elapsed().as_secs_f64();
+            let s = start.elapsed();
             drop(out);
             s
         }),
@@ -156,11 +232,12 @@ fn surface(name: &str, op: &'static str, threads: usize, n: usize, data: &[f32])
 fn peer(name: &str, samples: u64, mut f: impl FnMut() -> usize + 'static) -> Pending {
     Case::new(
         name,
+        1,
         samples,
         Box::new(move || {
-            let start = Instant::now();
+            let start = Stamp::now();
             std::hint::black_box(f());
-            start.elapsed().as_secs_f64()
+            start.elapsed()
         }),
         Box::new(|| None),
     )
@@ -178,11 +255,12 @@ fn memcpy(name: &str, shape: Shape) -> Pending {
     let mut m = Memcpy::new(shape);
     Case::new(
         name,
+        1,
         samples(shape),
         Box::new(move || {
-            let start = Instant::now();
+            let start = Stamp::now();
             m.run();
-            start.elapsed().as_secs_f64()
+            start.elapsed()
         }),
         Box::new(|| None),
     )
@@ -194,11 +272,12 @@ fn program(name: &str, bytes: &[u8], threads: usize, samples: u64) -> Pending {
     let check = Arc::clone(&p);
     Case::new(
         name,
+        threads,
         samples,
         Box::new(move || {
-            let start = Instant::now();
+            let start = Stamp::now();
             let outs = run_program(&p, threads);
-            let s = start.elapsed().as_secs_f64();
+            let s = start.elapsed();
             drop(outs);
             s
         }),
@@ -220,11 +299,12 @@ struct Pending {
 }
 
 impl Case {
-    fn new(name: &str, samples: u64, timer: Timer, check: Check) -> Pending {
+    fn new(name: &str, threads: usize, samples: u64, timer: Timer, check: Check) -> Pending {
         Pending {
             case: Case {
                 name: name.to_string(),
                 samples,
+                threads,
                 timer,
                 repeats: 0,
                 times: Vec::new(),
@@ -239,15 +319,24 @@ impl Case {
     fn calibrate(&mut self) {
         (self.timer)();
         let once = (0..3)
-            .map(|_| (self.timer)())
+            .map(|_| (self.timer)().wall)
             .fold(f64::INFINITY, f64::min)
             .max(1e-7);
         self.repeats = ((MEASUREMENT_S / once).ceil() as usize).clamp(1, MAX_REPEATS);
     }
 
     fn measure(&mut self) {
-        let s: f64 = (0..self.repeats).map(|_| (self.timer)()).sum();
-        self.times.push(s / self.repeats as f64);
+        let mut sum = Secs::default();
+        for _ in 0..self.repeats {
+            let s = (self.timer)();
+            sum.wall += s.wall;
+            sum.cpu += s.cpu;
+        }
+        let n = self.repeats as f64;
+        self.times.push(Secs {
+            wall: sum.wall / n,
+            cpu: sum.cpu / n,
+        });
     }
 }
 
@@ -271,6 +360,8 @@ struct Ratio {
     fast: usize,
     target: f64,
     percent: bool,
+    /// A ratio between thread counts: always by the wall clock.
+    threads: bool,
 }
 
 #[derive(Default)]
@@ -292,6 +383,7 @@ impl Plan {
             fast,
             target,
             percent: false,
+            threads: false,
         });
     }
 
@@ -302,6 +394,7 @@ impl Plan {
             fast,
             target,
             percent: true,
+            threads: false,
         });
     }
 
@@ -310,6 +403,9 @@ impl Plan {
         let one = self.add(make(1));
         let two = self.add(make(2));
         self.ratio(format!("{what}: 2 threads vs 1"), one, two, 1.8);
+        if let Some(r) = self.ratios.last_mut() {
+            r.threads = true;
+        }
         one
     }
 }
@@ -467,6 +563,20 @@ fn plan() -> Plan {
             one,
             0.5,
         );
+        if name == "gradient" {
+            let i = p.add(pooled(
+                "grotto gradient rgba, output from the pool",
+                call.clone(),
+                fields.clone(),
+                rgba,
+            ));
+            p.percent(
+                "gradient vs memcpy of its output, output buffer from the pool (no target)",
+                memcpy_rgba,
+                i,
+                0.0,
+            );
+        }
     }
 
     // Warps and normal maps.
@@ -568,6 +678,7 @@ fn main() {
         .find_map(|a| a.parse().ok())
         .unwrap_or(if benching { 21 } else { 1 })
         .max(1);
+    let cpu_time = args.iter().any(|a| a == "--cpu-time");
     let words: Vec<String> = args
         .iter()
         .filter(|a| !a.starts_with('-') && a.parse::<f64>().is_err())
@@ -626,6 +737,12 @@ fn main() {
         show(load_before),
         show(load_after)
     );
+    if cpu_time {
+        println!(
+            "One-thread cases are timed by the thread's CPU clock (`--cpu-time`); two-thread \
+             cases and thread ratios by the wall clock."
+        );
+    }
     if load_before.is_some_and(|l| l > 0.5) {
         println!(
             "**Other work was running**: two-thread ratios are not meaningful; rerun on an idle machine."
@@ -636,11 +753,14 @@ fn main() {
     println!("| --- | --- | --- | --- |");
     for r in &ratios {
         let (slow, fast) = (index[r.slow], index[r.fast]);
+        // The CPU clock only where asked for and both cases run on one thread.
+        let cpu = cpu_time && !r.threads && cases[slow].threads == 1 && cases[fast].threads == 1;
+        let clock = |t: &Secs| if cpu { t.cpu } else { t.wall };
         let per_round = cases[slow]
             .times
             .iter()
             .zip(&cases[fast].times)
-            .map(|(s, f)| s / f)
+            .map(|(s, f)| clock(s) / clock(f))
             .collect();
         let (q1, med, q3) = quartiles(per_round);
         let fmt = |v: f64| {
@@ -675,7 +795,14 @@ fn main() {
     println!("\n| case | median ms | M samples/s | runs per measurement | note |");
     println!("| --- | ---: | ---: | ---: | --- |");
     for case in &cases {
-        let (_, med, _) = quartiles(case.times.clone());
+        let clock = |t: &Secs| {
+            if cpu_time && case.threads == 1 {
+                t.cpu
+            } else {
+                t.wall
+            }
+        };
+        let (_, med, _) = quartiles(case.times.iter().map(clock).collect());
         println!(
             "| {} | {:.3} | {:.1} | {} | {} |",
             case.name,

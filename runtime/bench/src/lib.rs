@@ -220,6 +220,18 @@ impl Call {
             .unwrap_or_else(|e| panic!("{} refused the benchmark's call: {e:?}", self.def.name))
     }
 
+    /// Runs the operator on `executor` (whose pool may hold a buffer for the output).
+    pub fn run_on(
+        &self,
+        executor: &Executor,
+        size: Option<Shape>,
+        inputs: Vec<Option<Arc<Value>>>,
+    ) -> Value {
+        executor
+            .run_op(self.def, &self.values(), size, inputs)
+            .unwrap_or_else(|e| panic!("{} refused the benchmark's call: {e:?}", self.def.name))
+    }
+
     /// Runs a generator (no inputs) producing a field of `shape`'s grid.
     pub fn generate(&self, threads: usize, shape: Shape) -> Value {
         self.run(threads, Some(shape), Vec::new())

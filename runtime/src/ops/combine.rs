@@ -54,9 +54,9 @@ pub fn infer_same(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
 
 pub fn infer_gradient(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
     let t = ctx.input(0)?;
-    // The lookup table: 1021 RGBA entries.
+    // The lookup table (1021 RGBA nodes), and 1020 intervals of a node and its slope.
     let mut inferred = Inferred::new(ValueType::field(t.shape.with_channels(4)), 2);
-    inferred.scratch_bytes = (LUT_SIZE as u64 + 1) * 16;
+    inferred.scratch_bytes = (LUT_SIZE as u64 + 1) * 16 + LUT_SIZE as u64 * 32;
     Ok(inferred)
 }
 
@@ -366,26 +366,28 @@ pub fn run_mix(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
             s[0]
         }
     };
-    // Colour mixed with colour of the same channel count: the same expression without expansion.
+    // Colour mixed with colour of the same channel count: the same expression without expansion,
+    // a row of each input at a time (the mask's row read as grey beside them).
     #[cfg(feature = "fast")]
     {
         let (ca, cb) = (ctx.field(0).shape().channels, ctx.field(1).shape().channels);
         if ca == cb && ca == ctx.out.shape.channels {
-            let ch = usize::from(ca);
-            let width = ctx.out.shape.width() as usize;
             let mut out = ctx.take_field(0)?;
             let b = ctx.field(1);
             let row_len = out.shape().row_len();
             ctx.par.rows(out.data_mut(), row_len, |r, row| {
-                for (x, (o, sb)) in row
-                    .chunks_exact_mut(ch)
-                    .zip(b.row(r).chunks_exact(ch))
-                    .enumerate()
-                {
-                    let t = mask(r * width + x);
-                    for (v, vb) in o.iter_mut().zip(sb) {
-                        *v = *v + (vb - *v) * t;
-                    }
+                let (b, m) = (b.row(r), m.row(r));
+                match (ca, cm) {
+                    (4, 1) => mix_row::<4>(row, b, m.iter().copied()),
+                    (1, 1) => mix_row::<1>(row, b, m.iter().copied()),
+                    (_, 1) => mix_row_any(row, b, usize::from(ca), m.iter().copied()),
+                    (_, 2) => mix_row_any(row, b, usize::from(ca), m.chunks_exact(2).map(|s| s[0])),
+                    _ => mix_row_any(
+                        row,
+                        b,
+                        usize::from(ca),
+                        m.chunks_exact(cm).map(|s| luma(s[0], s[1], s[2])),
+                    ),
                 }
             })?;
             return Ok(ctx.wrap(out));
@@ -401,6 +403,27 @@ pub fn run_mix(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
             }
         },
     )
+}
+
+/// One row of mix, `CH` channels in both inputs: `a + (b − a)·t` per channel, `t` from `mask`.
+#[cfg(feature = "fast")]
+#[inline]
+fn mix_row<const CH: usize>(a: &mut [f32], b: &[f32], mask: impl Iterator<Item = f32>) {
+    for ((o, b), t) in a.chunks_exact_mut(CH).zip(b.chunks_exact(CH)).zip(mask) {
+        for c in 0..CH {
+            o[c] = o[c] + (b[c] - o[c]) * t;
+        }
+    }
+}
+
+/// [`mix_row`] for any channel count.
+#[cfg(feature = "fast")]
+fn mix_row_any(a: &mut [f32], b: &[f32], ch: usize, mask: impl Iterator<Item = f32>) {
+    for ((o, b), t) in a.chunks_exact_mut(ch).zip(b.chunks_exact(ch)).zip(mask) {
+        for (v, vb) in o.iter_mut().zip(b) {
+            *v = *v + (vb - *v) * t;
+        }
+    }
 }
 
 /// Runs `f(first, first_channels, second, second_channels, out)` for every sample, writing into
@@ -461,59 +484,102 @@ pub fn run_gradient(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let mut p = Params::new(ctx.params);
     let stops = p.stops();
     let smooth = p.u32() == 1;
-    let lut = gradient_lut(stops, smooth);
+    let lut = gradient_lut(stops, smooth).ok_or_else(super::def::oom)?;
+    // Interval i: its first node and the difference to the next, `b − a` computed once here
+    // rather than per sample (the same subtraction, so the same bits).
+    let mut intervals: alloc::vec::Vec<[[f32; 4]; 2]> = alloc::vec::Vec::new();
+    intervals
+        .try_reserve_exact(LUT_SIZE)
+        .map_err(|_| super::def::oom())?;
+    intervals.extend(
+        lut.windows(2)
+            .map(|w| [w[0], core::array::from_fn(|c| w[1][c] - w[0][c])]),
+    );
+    drop(lut);
     let src = ctx.field(0);
     let ch = src.shape().channels as usize;
     let mut out = ctx.alloc_out_for_overwrite()?;
     let row_len = out.shape().row_len();
     ctx.par.rows(out.data_mut(), row_len, |r, row| {
         let input = src.row(r);
-        for (o, s) in row.chunks_exact_mut(4).zip(input.chunks_exact(ch)) {
-            let v = if ch >= 3 {
-                luma(s[0], s[1], s[2])
-            } else {
-                s[0]
-            };
-            let t = v.clamp(0.0, 1.0) * LUT_SIZE as f32;
-            let i = (t as usize).min(LUT_SIZE - 1);
-            let f = t - i as f32;
-            let (a, b) = (&lut[i], &lut[i + 1]);
-            for c in 0..4 {
-                o[c] = a[c] + f * (b[c] - a[c]);
-            }
+        match ch {
+            1 => gradient_row(row, &intervals, |k, v| {
+                v.copy_from_slice(&input[k..k + v.len()]);
+            }),
+            2 => gradient_row(row, &intervals, |k, v| {
+                for (v, s) in v.iter_mut().zip(input[2 * k..].chunks_exact(2)) {
+                    *v = s[0];
+                }
+            }),
+            _ => gradient_row(row, &intervals, |k, v| {
+                for (v, s) in v.iter_mut().zip(input[ch * k..].chunks_exact(ch)) {
+                    *v = luma(s[0], s[1], s[2]);
+                }
+            }),
         }
     })?;
     Ok(ctx.wrap(out))
 }
 
-/// The gradient's colour at the table nodes `j / 1020`.
-fn gradient_lut(stops: &[f32], smooth: bool) -> alloc::vec::Vec<[f32; 4]> {
+/// One row of the gradient: `lut[i] + f·(lut[i+1] − lut[i])` per grey value `v`, with
+/// `t = clamp(v)·1020`, `i = min(⌊t⌋, 1019)`, `f = t − i`. Chunks of 64 samples: first every
+/// `(i, f)` (a loop the compiler vectorises), then the table lookups. `grey(k, v)` writes the
+/// grey values of samples `k..k + v.len()`.
+#[inline]
+fn gradient_row(out: &mut [f32], intervals: &[[[f32; 4]; 2]], grey: impl Fn(usize, &mut [f32])) {
+    const CHUNK: usize = 64;
+    for (c, out) in out.chunks_mut(4 * CHUNK).enumerate() {
+        let n = out.len() / 4;
+        let mut v = [0.0f32; CHUNK];
+        grey(c * CHUNK, &mut v[..n]);
+        let mut index = [0i32; CHUNK];
+        let mut frac = [0.0f32; CHUNK];
+        for k in 0..CHUNK {
+            let t = v[k].clamp(0.0, 1.0) * LUT_SIZE as f32;
+            // `as` saturates and maps NaN to 0, like the `usize` conversion of the definition.
+            let i = (t as i32).min(LUT_SIZE as i32 - 1);
+            index[k] = i;
+            frac[k] = t - i as f32;
+        }
+        for (k, o) in out.chunks_exact_mut(4).enumerate() {
+            let (f, [a, d]) = (frac[k], &intervals[index[k] as usize]);
+            o[0] = a[0] + f * d[0];
+            o[1] = a[1] + f * d[1];
+            o[2] = a[2] + f * d[2];
+            o[3] = a[3] + f * d[3];
+        }
+    }
+}
+
+/// The gradient's colour at the table nodes `j / 1020` (`None` if the table cannot be allocated).
+fn gradient_lut(stops: &[f32], smooth: bool) -> Option<alloc::vec::Vec<[f32; 4]>> {
     let stop = |k: usize| -> (f32, [f32; 4]) {
         let s = &stops[k * 5..k * 5 + 5];
         (s[0], [s[1], s[2], s[3], s[4]])
     };
     let n = stops.len() / 5;
-    (0..=LUT_SIZE)
-        .map(|j| {
-            let t = j as f32 / LUT_SIZE as f32;
-            let mut k = 0;
-            while k < n && stop(k).0 <= t {
-                k += 1;
-            }
-            if k == 0 {
-                return stop(0).1;
-            }
-            if k == n {
-                return stop(n - 1).1;
-            }
-            let ((p0, c0), (p1, c1)) = (stop(k - 1), stop(k));
-            let mut f = (t - p0) / (p1 - p0);
-            if smooth {
-                f = f * f * (3.0 - 2.0 * f);
-            }
-            core::array::from_fn(|c| c0[c] + f * (c1[c] - c0[c]))
-        })
-        .collect()
+    let mut lut = alloc::vec::Vec::new();
+    lut.try_reserve_exact(LUT_SIZE + 1).ok()?;
+    lut.extend((0..=LUT_SIZE).map(|j| {
+        let t = j as f32 / LUT_SIZE as f32;
+        let mut k = 0;
+        while k < n && stop(k).0 <= t {
+            k += 1;
+        }
+        if k == 0 {
+            return stop(0).1;
+        }
+        if k == n {
+            return stop(n - 1).1;
+        }
+        let ((p0, c0), (p1, c1)) = (stop(k - 1), stop(k));
+        let mut f = (t - p0) / (p1 - p0);
+        if smooth {
+            f = f * f * (3.0 - 2.0 * f);
+        }
+        core::array::from_fn(|c| c0[c] + f * (c1[c] - c0[c]))
+    }));
+    Some(lut)
 }
 
 /// The colour of `stops` at `t`, exactly (tests compare the table with it).
@@ -548,7 +614,7 @@ mod tests {
             [255, 0, 0, 255, 128],
         ];
         let lanes: Vec<f32> = stops.iter().flat_map(|s| s.map(codec::unorm8)).collect();
-        let lut = gradient_lut(&lanes, false);
+        let lut = gradient_lut(&lanes, false).unwrap();
         for i in 0..=1000 {
             let v = i as f32 / 1000.0;
             let t = v * LUT_SIZE as f32;

@@ -44,6 +44,7 @@ use crate::exec::{ExecError, ExecErrorKind};
 use crate::field::Mesh;
 use crate::par::Par;
 
+use super::batch::{Batch, Consts};
 use super::bits::{case, crossings, mixed, signs_of_row};
 use super::tables::Scheme;
 use super::weld::{Slabs, par_each, split_by};
@@ -202,6 +203,8 @@ struct Out<'a> {
 /// read for edges that cross, which were written in the same cell layer, so they need no clearing.
 struct Ids {
     ids: Vec<u32>,
+    /// Vertices gathered but not yet computed.
+    batch: Batch,
 }
 
 impl Ids {
@@ -210,6 +213,7 @@ impl Ids {
         let arrays = 2 * job.scheme.in_layer.len() + job.scheme.cross.len();
         Ok(Ids {
             ids: zeroed(arrays * w * h)?,
+            batch: Batch::default(),
         })
     }
 }
@@ -266,53 +270,40 @@ impl Extract<'_> {
         }
     }
 
-    /// The vertex on the edge from sample `(x, y, z)` in direction `dir`: position and normal.
+    /// Adds the edge from sample `(x, y, z)` in direction `dir` to the batch, as vertex `slot`
+    /// of its slab: the densities and gradients at both ends (its position and normal are
+    /// computed from them by [`Batch::vertex`], the definition, or its batched form).
     #[inline(always)]
-    fn vertex(&self, x: usize, y: usize, z: usize, dir: u8) -> ([f32; 3], [f32; 3]) {
+    fn gather(&self, batch: &mut Batch, x: usize, y: usize, z: usize, dir: u8, slot: usize) {
         let (dx, dy, dz) = (
             usize::from(dir & 1),
             usize::from(dir >> 1 & 1),
             usize::from(dir >> 2 & 1),
         );
         let (xb, yb, zb) = (x + dx, y + dy, z + dz);
-        let (ha, hb) = (self.at(x, y, z), self.at(xb, yb, zb));
-        let mut t = 0.5;
-        if self.smooth {
-            t = (self.threshold - ha) / (hb - ha);
-            // A sample exactly at T would give t = 0 or 1 and put the vertices of all its edges on
-            // it (zero-area triangles); keeping t inside the edge costs under 0.1 % of a cell.
-            // Only non-finite densities make t NaN.
-            t = if t.is_nan() {
-                0.5
-            } else {
-                t.clamp(T_MIN, 1.0 - T_MIN)
-            };
+        let k = batch.len;
+        batch.ha[k] = self.at(x, y, z);
+        batch.hb[k] = self.at(xb, yb, zb);
+        let (ga, gb) = (self.gradient(x, y, z), self.gradient(xb, yb, zb));
+        let (at, d) = ([x, y, z], [dx, dy, dz]);
+        for i in 0..3 {
+            batch.at[i][k] = at[i] as f32;
+            batch.dir[i][k] = d[i] as f32;
+            batch.ga[i][k] = ga[i];
+            batch.gb[i][k] = gb[i];
         }
-        let n = self.size[0].max(self.size[1]).max(self.size[2]) as f32;
-        let step = [dx as f32 * t, dy as f32 * t, dz as f32 * t];
-        let position = [
-            (x as f32 + step[0]) / n,
-            (y as f32 + step[1]) / n,
-            (z as f32 + step[2]) / n,
-        ];
-        let ga = self.gradient(x, y, z);
-        let gb = self.gradient(xb, yb, zb);
-        let g = [
-            ga[0] * (1.0 - t) + gb[0] * t,
-            ga[1] * (1.0 - t) + gb[1] * t,
-            ga[2] * (1.0 - t) + gb[2] * t,
-        ];
-        let l2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-        let normal = if l2 > 0.0 && l2.is_finite() {
-            let l = libm::sqrtf(l2);
-            [-g[0] / l, -g[1] / l, -g[2] / l]
-        } else {
-            // No usable gradient: along the edge, from its inside end to its outside end.
-            let s = if ha >= self.threshold { 1.0 } else { -1.0 };
-            let l = libm::sqrtf((dx + dy + dz) as f32);
-            [s * dx as f32 / l, s * dy as f32 / l, s * dz as f32 / l]
-        };
-        (position, normal)
+        batch.slot[k] = slot as u32;
+        batch.len = k + 1;
+    }
+
+    /// What every vertex shares.
+    fn consts(&self) -> Consts {
+        Consts {
+            threshold: self.threshold,
+            smooth: self.smooth,
+            n: self.size[0].max(self.size[1]).max(self.size[2]) as f32,
+            t_min: T_MIN,
+        }
     }
 
     /// Where the index array of direction `dir` for sample layer `z` starts in `Ids::ids`.
@@ -457,15 +448,28 @@ impl Pass<'_> {
     ) {
         let job = self.job;
         let w = job.size[0];
+        let consts = job.consts();
+        // Where each direction's index array starts (directions are 1..=7).
+        let mut base = [0usize; 8];
+        for &dir in dirs {
+            base[usize::from(dir & 7)] = job.id_base(dir, z);
+        }
+        let Ids { ids, batch } = ids;
+        let mut put = |slot: usize, p: [f32; 3], n: [f32; 3]| {
+            out.positions[slot] = p;
+            out.normals[slot] = n;
+        };
         self.edges(z, dirs, |x, y, dir| {
             if write {
-                let (p, n) = job.vertex(x, y, z, dir);
-                out.positions[*next] = p;
-                out.normals[*next] = n;
+                job.gather(batch, x, y, z, dir, *next);
+                if batch.is_full() {
+                    batch.finish(&consts, &mut put);
+                }
             }
-            ids.ids[job.id_base(dir, z) + y * w + x] = out.first.wrapping_add(*next as u32);
+            ids[base[usize::from(dir & 7)] + y * w + x] = out.first.wrapping_add(*next as u32);
             *next += 1;
         });
+        batch.finish(&consts, &mut put);
     }
 
     /// Pass 2 for slab `k`.

@@ -19,6 +19,7 @@
 //! [`crate::Limits::max_triangles`] — and a mesh that would exceed it stops with
 //! [`crate::ExecErrorKind::TooManyTriangles`].
 
+mod batch;
 mod bits;
 mod extract;
 mod mc;
