@@ -629,9 +629,15 @@ fn plan() -> Plan {
         let voxels = (V * V * V) as u64;
         let mut nets = volumes::SurfaceNets::new(V, &data);
         let fsn = p.add(peer(
-            &format!("fast-surface-nets {shape} 128³"),
+            &format!("fast-surface-nets {shape} 128³, buffer reused"),
             voxels,
             move || nets.run(),
+        ));
+        let mut nets = volumes::SurfaceNets::new(V, &data);
+        let fsn_fresh = p.add(peer(
+            &format!("fast-surface-nets {shape} 128³, fresh buffer"),
+            voxels,
+            move || nets.run_fresh(),
         ));
         for (op, short) in [("marching_cubes", "MC"), ("marching_tetrahedra", "MT")] {
             let one = p.threads(&format!("{short} {shape} 128³"), |t| {
@@ -644,8 +650,16 @@ fn plan() -> Plan {
                 )
             });
             p.ratio(
-                format!("{short} {shape} 128³ vs fast-surface-nets (voxels/s)"),
+                format!("{short} {shape} 128³ vs fast-surface-nets reusing its buffer (voxels/s)"),
                 fsn,
+                one,
+                1.0,
+            );
+            p.ratio(
+                format!(
+                    "{short} {shape} 128³ vs fast-surface-nets, a fresh buffer per call (voxels/s)"
+                ),
+                fsn_fresh,
                 one,
                 1.0,
             );

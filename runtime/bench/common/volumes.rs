@@ -93,4 +93,13 @@ impl SurfaceNets {
         );
         self.buffer.indices.len() / 3
     }
+
+    /// [`SurfaceNets::run`] into a fresh buffer, dropped afterwards: the output allocated per
+    /// call, as grotto's operators (and the noise peers) allocate theirs.
+    pub fn run_fresh(&mut self) -> usize {
+        self.buffer = Default::default();
+        let triangles = self.run();
+        self.buffer = Default::default();
+        triangles
+    }
 }

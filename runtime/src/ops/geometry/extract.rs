@@ -39,6 +39,7 @@
 //! twice and were a fifth of the time on surface-rich volumes.
 
 use alloc::vec::Vec;
+use core::mem::MaybeUninit;
 
 use crate::exec::{ExecError, ExecErrorKind};
 use crate::field::Mesh;
@@ -151,19 +152,24 @@ pub fn extract(job: &Extract<'_>, par: &Par<'_>) -> Result<Mesh, ExecError> {
             kind: ExecErrorKind::TooManyTriangles,
         });
     }
+    // Allocated, not filled: pass 2 writes every element once (checked below), so zeroing them
+    // first (a whole extra pass over the mesh) would be wasted.
     let mut mesh = Mesh {
-        positions: zeroed(vertices)?,
-        normals: zeroed(vertices)?,
+        positions: reserved(vertices)?,
+        normals: reserved(vertices)?,
         uvs: Vec::new(),
-        indices: zeroed(3 * triangles)?,
+        indices: reserved(3 * triangles)?,
     };
 
     // Pass 2: every slab writes its run.
     let vlens: Vec<usize> = counts.iter().map(|c| c.0).collect();
     let ilens: Vec<usize> = counts.iter().map(|c| 3 * c.1).collect();
-    let positions = split_by(&mut mesh.positions, &vlens)?;
-    let normals = split_by(&mut mesh.normals, &vlens)?;
-    let indices = split_by(&mut mesh.indices, &ilens)?;
+    let positions = split_by(&mut mesh.positions.spare_capacity_mut()[..vertices], &vlens)?;
+    let normals = split_by(&mut mesh.normals.spare_capacity_mut()[..vertices], &vlens)?;
+    let indices = split_by(
+        &mut mesh.indices.spare_capacity_mut()[..3 * triangles],
+        &ilens,
+    )?;
     let mut first = 0u32;
     let mut outs = Vec::new();
     outs.try_reserve_exact(slabs.count).map_err(|_| oom())?;
@@ -174,6 +180,9 @@ pub fn extract(job: &Extract<'_>, par: &Par<'_>) -> Result<Mesh, ExecError> {
             positions,
             normals,
             indices,
+            vertices_written: 0,
+            indices_written: 0,
+            in_order: true,
         });
         first += n;
     }
@@ -186,16 +195,54 @@ pub fn extract(job: &Extract<'_>, par: &Par<'_>) -> Result<Mesh, ExecError> {
             Ok(())
         },
     )?;
+    // Each slab wrote its vertices and indices in order from the start of its run (a write out
+    // of order is refused and recorded), so a run whose count matches is wholly written.
+    let complete = outs.iter().all(|o| {
+        o.in_order
+            && o.vertices_written == o.positions.len()
+            && o.indices_written == o.indices.len()
+    });
     drop(outs);
+    if !complete {
+        // The two passes disagree: a bug, reported rather than trusted (the mesh is dropped).
+        return Err(ExecError {
+            offset: 0,
+            kind: ExecErrorKind::TooManyTriangles,
+        });
+    }
+    #[allow(
+        unsafe_code,
+        reason = "the mesh's buffers were filled in place; see SAFETY"
+    )]
+    // SAFETY: the capacities are `vertices` and `3·triangles` (`reserved`), and every element
+    // below those lengths was written: the runs tile the buffers (`split_by` of the counts) and
+    // each run was written completely (`complete`).
+    unsafe {
+        mesh.positions.set_len(vertices);
+        mesh.normals.set_len(vertices);
+        mesh.indices.set_len(3 * triangles);
+    }
     Ok(mesh)
 }
 
-/// One slab's part of the output: its vertices (numbered from `first`) and its triangles.
+/// An empty vector with room for exactly `len` elements.
+fn reserved<T>(len: usize) -> Result<Vec<T>, ExecError> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len).map_err(|_| oom())?;
+    Ok(v)
+}
+
+/// One slab's part of the output: its vertices (numbered from `first`) and its triangles, not
+/// yet written; each is written once, in order, counted by `*_written`.
 struct Out<'a> {
     first: u32,
-    positions: &'a mut [[f32; 3]],
-    normals: &'a mut [[f32; 3]],
-    indices: &'a mut [u32],
+    positions: &'a mut [MaybeUninit<[f32; 3]>],
+    normals: &'a mut [MaybeUninit<[f32; 3]>],
+    indices: &'a mut [MaybeUninit<u32>],
+    vertices_written: usize,
+    indices_written: usize,
+    /// No vertex was offered out of order.
+    in_order: bool,
 }
 
 /// A worker's vertex-index arrays: per in-layer direction two sample layers (by parity), per
@@ -205,26 +252,37 @@ struct Ids {
     ids: Vec<u32>,
     /// Vertices gathered but not yet computed.
     batch: Batch,
+    /// For each entry of the scheme's triangle table, where its edge's index sits in `ids`
+    /// relative to the cell's sample: one table for even cell layers, one for odd (the in-layer
+    /// arrays alternate by parity).
+    offsets: Vec<u32>,
 }
 
 impl Ids {
     fn new(job: &Extract<'_>) -> Result<Self, ExecError> {
         let [w, h, _] = job.size;
         let arrays = 2 * job.scheme.in_layer.len() + job.scheme.cross.len();
+        let s = job.scheme;
+        let mut offsets = Vec::new();
+        offsets
+            .try_reserve_exact(2 * s.tri_edges.len())
+            .map_err(|_| oom())?;
+        for z in 0..2 {
+            offsets.extend(s.tri_edges.iter().map(|&e| {
+                let e = s.edges[usize::from(e)];
+                let c = usize::from(e.corner);
+                (job.id_base(e.dir, z + (c >> 2 & 1)) + (c >> 1 & 1) * w + (c & 1)) as u32
+            }));
+        }
         Ok(Ids {
             ids: zeroed(arrays * w * h)?,
             batch: Batch::default(),
+            offsets,
         })
     }
 }
 
 impl Extract<'_> {
-    #[inline]
-    fn at(&self, x: usize, y: usize, z: usize) -> f32 {
-        let [w, h, _] = self.size;
-        self.density[(z * h + y) * w + x]
-    }
-
     /// The central-difference gradient at a sample, with wrap (eq. 3.6).
     #[inline(always)]
     fn gradient(&self, x: usize, y: usize, z: usize) -> [f32; 3] {
@@ -282,9 +340,25 @@ impl Extract<'_> {
         );
         let (xb, yb, zb) = (x + dx, y + dy, z + dz);
         let k = batch.len;
-        batch.ha[k] = self.at(x, y, z);
-        batch.hb[k] = self.at(xb, yb, zb);
-        let (ga, gb) = (self.gradient(x, y, z), self.gradient(xb, yb, zb));
+        let [w, h, d] = self.size;
+        let dens = self.density;
+        let (ia, ib) = ((z * h + y) * w + x, (zb * h + yb) * w + xb);
+        batch.ha[k] = dens[ia];
+        batch.hb[k] = dens[ib];
+        let (ga, gb) = if x > 0 && xb + 1 < w && y > 0 && yb + 1 < h && z > 0 && zb + 1 < d {
+            // Both ends away from the borders (most edges): no neighbour wraps, one test.
+            let wh = w * h;
+            let g = |i: usize| {
+                [
+                    dens[i + 1] - dens[i - 1],
+                    dens[i + w] - dens[i - w],
+                    dens[i + wh] - dens[i - wh],
+                ]
+            };
+            (g(ia), g(ib))
+        } else {
+            (self.gradient(x, y, z), self.gradient(xb, yb, zb))
+        };
         let (at, d) = ([x, y, z], [dx, dy, dz]);
         for i in 0..3 {
             batch.at[i][k] = at[i] as f32;
@@ -454,22 +528,31 @@ impl Pass<'_> {
         for &dir in dirs {
             base[usize::from(dir & 7)] = job.id_base(dir, z);
         }
-        let Ids { ids, batch } = ids;
+        let Ids { ids, batch, .. } = ids;
+        let ids = &mut ids[..];
+        let (first, mut number) = (out.first, *next);
         let mut put = |slot: usize, p: [f32; 3], n: [f32; 3]| {
-            out.positions[slot] = p;
-            out.normals[slot] = n;
+            // Batches hand vertices over in the order they were numbered.
+            if slot == out.vertices_written {
+                out.positions[slot].write(p);
+                out.normals[slot].write(n);
+                out.vertices_written += 1;
+            } else {
+                out.in_order = false;
+            }
         };
         self.edges(z, dirs, |x, y, dir| {
             if write {
-                job.gather(batch, x, y, z, dir, *next);
+                job.gather(batch, x, y, z, dir, number);
                 if batch.is_full() {
                     batch.finish(&consts, &mut put);
                 }
             }
-            ids[base[usize::from(dir & 7)] + y * w + x] = out.first.wrapping_add(*next as u32);
-            *next += 1;
+            ids[base[usize::from(dir & 7)] + y * w + x] = first.wrapping_add(number as u32);
+            number += 1;
         });
         batch.finish(&consts, &mut put);
+        *next = number;
     }
 
     /// Pass 2 for slab `k`.
@@ -492,19 +575,22 @@ impl Pass<'_> {
                 out,
                 &mut next,
             );
-            // Where each cell edge's index sits, relative to the cell's sample (x, y).
-            let mut edge_at = [0usize; 19];
-            for (slot, e) in edge_at.iter_mut().zip(s.edges) {
-                let c = usize::from(e.corner);
-                *slot = job.id_base(e.dir, z + (c >> 2 & 1)) + (c >> 1 & 1) * w + (c & 1);
-            }
+            let offsets = &ids.offsets[(z & 1) * s.tri_edges.len()..][..s.tri_edges.len()];
+            let (table, indices) = (&ids.ids[..], &mut out.indices[..]);
             self.cells(z, |x, y, c| {
                 let cell = y * w + x;
-                for &e in s.triangles(c) {
-                    out.indices[tri] = ids.ids[edge_at[usize::from(e)] + cell];
-                    tri += 1;
+                let (a, b) = (usize::from(s.starts[c]), usize::from(s.starts[c + 1]));
+                let (Some(dst), Some(offsets)) =
+                    (indices.get_mut(tri..tri + b - a), offsets.get(a..b))
+                else {
+                    return;
+                };
+                for (d, &o) in dst.iter_mut().zip(offsets) {
+                    d.write(table[o as usize + cell]);
                 }
+                tri += b - a;
             });
         }
+        out.indices_written = tri;
     }
 }

@@ -158,7 +158,8 @@ fn infer_surface(ctx: &InferCtx<'_>, scheme: &Scheme) -> Result<Inferred, TypeEr
     let signs = w.div_ceil(64) * 8 * h * d;
     let slabs = 96 * d.div_ceil(weld::SLAB as u64);
     let arrays = (2 * scheme.in_layer.len() + scheme.cross.len()) as u64;
-    let ids = (arrays * w * h * 4).max(w.div_ceil(64) * 8 * h);
+    let offsets = 8 * scheme.tri_edges.len() as u64;
+    let ids = (arrays * w * h * 4 + offsets).max(w.div_ceil(64) * 8 * h);
     let grey = if t.shape.channels > 1 { voxels * 4 } else { 0 };
     let welded = surface_bound(
         t.shape.size,
