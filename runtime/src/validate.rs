@@ -38,19 +38,38 @@ pub struct Limits {
 }
 
 impl Default for Limits {
-    /// Generous limits for an editor or a command line on a desktop machine.
+    /// Limits for what a preview or an intro could want: up to 16384² textures and 4 GiB, and
+    /// 2³¹ fuel — about half a minute on one thread at worst. The fuel figure comes from the
+    /// `fuel` benchmark (`runtime/BENCHMARKS.md`): the slowest fuel of any operator at any
+    /// parameter, measured on a shared two-core machine, was 13 ns (warp and displace at their
+    /// largest offsets, clouds at 8 octaves), and 2³¹ · 13 ns ≈ 28 s; most operators run their
+    /// fuel ten times faster. A program of a minute of work or more is batch work: see
+    /// [`Limits::batch`].
     fn default() -> Self {
         Limits {
             max_width: 16_384,
             max_height: 16_384,
             max_depth: 1_024,
             max_bytes: 4 << 30,
-            max_fuel: 1 << 38,
+            max_fuel: 1 << 31,
             max_stack: 64,
             max_slots: 64,
             max_outputs: 256,
             max_triangles: 1 << 24,
             max_program_bytes: 1 << 20,
+        }
+    }
+}
+
+impl Limits {
+    /// Limits for batch work asked for explicitly (a render farm, an overnight export): 128 times
+    /// the default fuel (2³⁸, up to about an hour on one thread at worst, measured as for
+    /// [`Limits::default`]) and 16 GiB of memory; every other limit as the default.
+    pub fn batch() -> Self {
+        Limits {
+            max_bytes: 16 << 30,
+            max_fuel: 1 << 38,
+            ..Limits::default()
         }
     }
 }

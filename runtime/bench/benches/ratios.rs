@@ -128,7 +128,7 @@ fn constant(f: &Field) -> bool {
 /// A generator (no inputs). Dropping the output is not timed.
 fn generator(name: &str, call: Call, threads: usize, shape: Shape) -> Pending {
     let check = call.clone();
-    Case::new(
+    Case::pending(
         name,
         threads,
         samples(shape),
@@ -150,7 +150,7 @@ fn generator(name: &str, call: Call, threads: usize, shape: Shape) -> Pending {
 fn in_place(name: &str, call: Call, threads: usize, fields: Vec<Field>) -> Pending {
     let samples = samples(fields[0].shape());
     let (check, check_fields) = (call.clone(), fields.clone());
-    Case::new(
+    Case::pending(
         name,
         threads,
         samples,
@@ -164,9 +164,7 @@ fn in_place(name: &str, call: Call, threads: usize, fields: Vec<Field>) -> Pendi
         }),
         Box::new(move || {
             let out = check.run(threads, None, case_inputs(&check_fields));
-            let Some(out) = out.field() else {
-                return None;
-            };
+            let out = out.field()?;
             if out == &check_fields[0] {
                 Some("output equals input")
             } else if constant(out) {
@@ -182,7 +180,7 @@ fn in_place(name: &str, call: Call, threads: usize, fields: Vec<Field>) -> Pendi
 /// inside a chain of fields of one size gets (the buffer is made and faulted in untimed).
 fn pooled(name: &str, call: Call, fields: Vec<Field>, out: Shape) -> Pending {
     let samples = samples(fields[0].shape());
-    Case::new(
+    Case::pending(
         name,
         1,
         samples,
@@ -211,7 +209,7 @@ fn surface(name: &str, op: &'static str, threads: usize, n: usize, data: &[f32])
         ParamValue::Num(1.0),
         ParamValue::Num(3.0),
     ];
-    Case::new(
+    Case::pending(
         name,
         threads,
         (n * n * n) as u64,
@@ -230,7 +228,7 @@ fn surface(name: &str, op: &'static str, threads: usize, n: usize, data: &[f32])
 
 /// A peer's run over `samples` samples.
 fn peer(name: &str, samples: u64, mut f: impl FnMut() -> usize + 'static) -> Pending {
-    Case::new(
+    Case::pending(
         name,
         1,
         samples,
@@ -253,7 +251,7 @@ fn peer_noise(name: &str, n: u32, f: impl Fn(usize) -> Vec<f32> + 'static) -> Pe
 /// A copy of the bytes of a field of `shape` into a preallocated buffer.
 fn memcpy(name: &str, shape: Shape) -> Pending {
     let mut m = Memcpy::new(shape);
-    Case::new(
+    Case::pending(
         name,
         1,
         samples(shape),
@@ -270,7 +268,7 @@ fn memcpy(name: &str, shape: Shape) -> Pending {
 fn program(name: &str, bytes: &[u8], threads: usize, samples: u64) -> Pending {
     let p = Arc::new(load(bytes));
     let check = Arc::clone(&p);
-    Case::new(
+    Case::pending(
         name,
         threads,
         samples,
@@ -299,7 +297,7 @@ struct Pending {
 }
 
 impl Case {
-    fn new(name: &str, threads: usize, samples: u64, timer: Timer, check: Check) -> Pending {
+    fn pending(name: &str, threads: usize, samples: u64, timer: Timer, check: Check) -> Pending {
         Pending {
             case: Case {
                 name: name.to_string(),

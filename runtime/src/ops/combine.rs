@@ -83,7 +83,7 @@ pub fn infer_compose(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
     let channels = present.last().map_or(1, |(i, _)| i + 1) as u8;
     Ok(Inferred::new(
         ValueType::field(first.shape.with_channels(channels)),
-        2,
+        4,
     ))
 }
 
@@ -343,6 +343,24 @@ pub fn run_blend(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
             }
         })?;
         return Ok(ctx.wrap(out));
+    }
+    // Grey, two- or three-channel over the same: no alpha anywhere, so `α = opacity` (the same
+    // expressions as the general path, without channel expansion).
+    #[cfg(feature = "fast")]
+    {
+        let (cb, ct) = (ctx.field(0).shape().channels, ctx.field(1).shape().channels);
+        if cb == ct && cb < 4 {
+            let mut out = ctx.take_field(0)?;
+            let top = ctx.field(1);
+            let row_len = out.shape().row_len();
+            let alpha = opacity;
+            ctx.par.rows(out.data_mut(), row_len, |r, row| {
+                for (o, t) in row.iter_mut().zip(top.row(r)) {
+                    *o = alpha * *t + (1.0 - alpha) * *o;
+                }
+            })?;
+            return Ok(ctx.wrap(out));
+        }
     }
     per_sample_2(ctx, sample)
 }

@@ -46,7 +46,8 @@ pub fn infer_same_cube(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
 pub fn infer_clouds(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
     let mut inferred = infer_same_cube(ctx)?;
     let octaves = ctx.params.get(2).map_or(1, |&o| o as u64);
-    inferred.work_per_sample += 4 * octaves;
+    // Eight hashed lattice corners per octave and texel (measured by the `fuel` bench).
+    inferred.work_per_sample += 16 * octaves;
     Ok(inferred)
 }
 

@@ -63,9 +63,10 @@ fn require_dims(ty: &ValueType, allowed: u8) -> Result<(), TypeError> {
     }
 }
 
-/// Volume operators keep their input's type.
+/// Volume operators keep their input's type. Work 12 per sample: the falloff's `powf` (the
+/// threshold is far cheaper; both share this bound).
 pub fn infer_volume(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
-    Ok(Inferred::new(ctx.input(0)?, 4))
+    Ok(Inferred::new(ctx.input(0)?, 12))
 }
 
 pub fn infer_tunnel(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
@@ -150,8 +151,14 @@ fn infer_surface(ctx: &InferCtx<'_>, scheme: &Scheme) -> Result<Inferred, TypeEr
     let mode = NormalMode::from_lane(ctx.params.get(2).copied().unwrap_or(3.0));
     let ty = surface_bound(t.shape.size, scheme, mode, ctx.max_triangles);
     let voxels = t.shape.samples().ok_or(TypeError::Overflow)?;
-    // Fuel: a mesh counts as one sample, so its work is the whole grid's.
-    let mut inferred = Inferred::new(ty, voxels.saturating_mul(4));
+    // Fuel: a mesh counts as one sample, so its work is the whole grid's: the scan of every
+    // voxel, and each triangle the bound allows (an operator stops at the bound), its vertices and
+    // normals (measured by the `fuel` bench on white noise, where every cell holds surface).
+    let per_triangle = if scheme.max_triangles > 5 { 24 } else { 16 };
+    let work = voxels
+        .saturating_mul(8)
+        .saturating_add(u64::from(ty.max_triangles()).saturating_mul(per_triangle));
+    let mut inferred = Inferred::new(ty, work);
     // The sign words (a bit per sample), a few words per slab, a grey copy of a colour volume,
     // and each thread's vertex-index arrays (pass 2) or extra layer of sign words (pass 1).
     let [w, h, d] = t.shape.size.map(u64::from);
@@ -248,7 +255,9 @@ pub fn infer_terrain(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
         w * h
     };
     let ty = ValueType::mesh(tris as u32, verts.min(u64::from(u32::MAX)) as u32);
-    let mut inferred = Inferred::new(ty, w * h * 16);
+    // Per sample: a vertex and two triangles; unwelding for face normals costs four times that.
+    let per_sample = if mode == NormalMode::Face { 64 } else { 16 };
+    let mut inferred = Inferred::new(ty, w * h * per_sample);
     let welded = ValueType::mesh(tris as u32, (w * h).min(u64::from(u32::MAX)) as u32);
     inferred.scratch_bytes = normals_scratch(mode, &ty, welded);
     Ok(inferred)
