@@ -19,7 +19,10 @@ pub struct Limits {
     pub max_width: u32,
     pub max_height: u32,
     pub max_depth: u32,
-    /// Peak bytes of all live values plus the running operator's scratch.
+    /// Peak bytes the executor may hold on one thread: live values (outputs until the end), the
+    /// running operator's scratch, and the freed buffers its pool keeps for reuse. Each further
+    /// thread adds its operator's per-thread scratch; an executor with more threads than fit
+    /// runs the program on fewer ([`ValidatedProgram::threads_within_limit`]), with the same result.
     pub max_bytes: u64,
     /// Total work: the sum over operators of output samples × work per sample.
     pub max_fuel: u64,
@@ -43,14 +46,20 @@ pub struct Limits {
 }
 
 impl Default for Limits {
-    /// Generous limits for an editor or a command line on a desktop machine.
+    /// Limits for what a preview or an intro could want: up to 16384² textures and 4 GiB, and
+    /// 2³¹ fuel — about half a minute on one thread at worst. The fuel figure comes from the
+    /// `fuel` benchmark (`runtime/BENCHMARKS.md`): the slowest fuel of any operator at any
+    /// parameter, measured on a shared two-core machine, was 13 ns (warp and displace at their
+    /// largest offsets, clouds at 8 octaves), and 2³¹ · 13 ns ≈ 28 s; most operators run their
+    /// fuel ten times faster. A program of a minute of work or more is batch work: see
+    /// [`Limits::batch`].
     fn default() -> Self {
         Limits {
             max_width: 16_384,
             max_height: 16_384,
             max_depth: 1_024,
             max_bytes: 4 << 30,
-            max_fuel: 1 << 38,
+            max_fuel: 1 << 31,
             max_stack: 64,
             max_slots: 64,
             max_outputs: 256,
@@ -65,12 +74,12 @@ impl Default for Limits {
 }
 
 impl Limits {
-    /// Larger limits for batch work (offline renders), asked for explicitly: fuel 2^38 (the
-    /// worst program, a 1 MiB chain of the cheapest operator, then runs about 16 minutes on one
-    /// core) and 4 GiB of memory. Everything else is as [`Limits::default`].
+    /// Limits for batch work asked for explicitly (a render farm, an overnight export): 128 times
+    /// the default fuel (2³⁸, up to about an hour on one thread at worst, measured as for
+    /// [`Limits::default`]) and 16 GiB of memory; every other limit as the default.
     pub fn batch() -> Self {
         Limits {
-            max_bytes: 4 << 30,
+            max_bytes: 16 << 30,
             max_fuel: 1 << 38,
             ..Limits::default()
         }
@@ -352,6 +361,12 @@ pub struct ValidatedProgram {
     types: Vec<Option<ValueType>>,
     outputs: Vec<ValueType>,
     peak_bytes: u64,
+    /// The most per-thread scratch of any operator: each thread past the first adds at most this.
+    per_thread_bytes: u64,
+    /// The limit `peak_bytes` was checked against.
+    max_bytes: u64,
+    /// The deepest the stack gets.
+    stack_depth: u32,
     fuel: u64,
 }
 
@@ -370,9 +385,39 @@ impl ValidatedProgram {
         self.types.get(index).copied().flatten()
     }
 
-    /// Peak bytes of live values during execution, as validated against the limits.
+    /// Peak bytes the executor holds while running the program on one thread, as validated
+    /// against [`Limits::max_bytes`]: every live value (outputs are kept to the end; a value in a
+    /// slot and on the stack is one buffer), the running operator's scratch, and the freed
+    /// buffers the executor's pool may keep (bounded by the largest [`Pool::CAPACITY`] values
+    /// freed so far). Besides these the executor holds a few kilobytes of bookkeeping.
+    ///
+    /// [`Pool::CAPACITY`]: crate::exec::Pool::CAPACITY
     pub fn peak_bytes(&self) -> u64 {
         self.peak_bytes
+    }
+
+    /// [`ValidatedProgram::peak_bytes`] for a run on `threads` threads: each thread past the
+    /// first adds at most the largest per-thread scratch of any operator.
+    pub fn peak_bytes_at(&self, threads: usize) -> u64 {
+        let extra = threads.saturating_sub(1) as u64;
+        self.peak_bytes
+            .saturating_add(extra.saturating_mul(self.per_thread_bytes))
+    }
+
+    /// The most threads, up to `threads`, on which the program stays within the memory limit it
+    /// was validated against (at least 1: the one-thread peak was checked).
+    pub fn threads_within_limit(&self, threads: usize) -> usize {
+        let threads = threads.max(1);
+        if self.per_thread_bytes == 0 {
+            return threads;
+        }
+        let spare = self.max_bytes.saturating_sub(self.peak_bytes) / self.per_thread_bytes;
+        threads.min(usize::try_from(spare.saturating_add(1)).unwrap_or(usize::MAX))
+    }
+
+    /// The deepest the stack gets while the program runs.
+    pub fn stack_depth(&self) -> u32 {
+        self.stack_depth
     }
 
     pub fn fuel(&self) -> u64 {
@@ -421,8 +466,12 @@ impl Program {
         // Reference counts and sizes of live values, by id, and what each value keeps alive.
         let mut refs: Vec<(u32, u64)> = Vec::new();
         let mut holds = Holds::default();
+        let mut pooled: Vec<bool> = Vec::new();
         let mut live: u64 = 0;
         let mut peak: u64 = 0;
+        let mut per_thread: u64 = 0;
+        let mut pool = PoolBound::default();
+        let mut stack_depth = 0usize;
         let mut fuel: u64 = 0;
         let mut size: Option<Shape> = None;
         let mut size_unused_at: Option<u32> = None;
@@ -505,12 +554,15 @@ impl Program {
                     } else {
                         ty.shape.samples().ok_or(fail(K::Overflow))?
                     };
-                    // While the operator runs, its inputs, its output and its scratch are all alive.
+                    // While the operator runs, its inputs, its output, its scratch and the buffers
+                    // the pool keeps are all alive.
                     let during = live
                         .checked_add(out_bytes)
                         .and_then(|b| b.checked_add(inferred.scratch_bytes))
+                        .and_then(|b| b.checked_add(pool.bytes()))
                         .ok_or(fail(K::Overflow))?;
                     peak = peak.max(during);
+                    per_thread = per_thread.max(inferred.scratch_per_thread);
                     if peak > limits.max_bytes {
                         return Err(fail(K::TooManyBytes {
                             needed: peak,
@@ -528,6 +580,11 @@ impl Program {
                         }));
                     }
                     refs.push((1, out_bytes));
+                    // The executor hands the buffer of a field it frees to its pool (not a mesh's
+                    // or a scene part's).
+                    pooled.push(ty.kind != Kind::Mesh && !ty.kind.is_scene_part());
+                    // (Now `live + pool` is at most `during − scratch`: the freed inputs moved
+                    // from `live` to the pool, so the peak needs no second check here.)
                     live += out_bytes;
                     let holder = refs.len() - 1;
                     let scene_part = ty.kind.is_scene_part();
@@ -537,7 +594,11 @@ impl Program {
                             // as long as it does, and are released with it.
                             holds.keep(holder, core::iter::once(v.id));
                         } else {
-                            release(&mut refs, &mut holds, &mut live, v.id);
+                            release(&mut refs, &holds, &mut live, v.id, |id, bytes| {
+                                if pooled[id] {
+                                    pool.freed(bytes);
+                                }
+                            });
                         }
                     }
                     push(
@@ -558,8 +619,9 @@ impl Program {
                             limit: limits.max_outputs,
                         }));
                     }
+                    // The executor keeps every output to the end: its bytes stay live (and a
+                    // slot that still holds it shares the buffer, counted once).
                     outputs.push(v.ty);
-                    release(&mut refs, &mut holds, &mut live, v.id);
                 }
                 Instr::Store(s) => {
                     let slot = slots
@@ -593,6 +655,7 @@ impl Program {
                 }
             }
             types.push(produced);
+            stack_depth = stack_depth.max(stack.len());
         }
 
         let end = |kind| ValidateError {
@@ -613,6 +676,19 @@ impl Program {
         if let Some(s) = slots.iter().position(Option::is_some) {
             return Err(end(K::SlotLeftFull { slot: s as u8 }));
         }
+        // The run returns one owned value per output: a value output several times (or by a
+        // slot and the stack) is copied once per further output at the end.
+        let returned = outputs
+            .iter()
+            .try_fold(0u64, |sum, t| sum.checked_add(t.bytes()?))
+            .ok_or(end(K::Overflow))?;
+        peak = peak.max(returned);
+        if peak > limits.max_bytes {
+            return Err(end(K::TooManyBytes {
+                needed: peak,
+                limit: limits.max_bytes,
+            }));
+        }
         if outputs.len() as u32 != self.outputs {
             return Err(end(K::OutputCount {
                 declared: self.outputs,
@@ -624,6 +700,9 @@ impl Program {
             types,
             outputs,
             peak_bytes: peak,
+            per_thread_bytes: per_thread,
+            max_bytes: limits.max_bytes,
+            stack_depth: stack_depth as u32,
             fuel,
         })
     }
@@ -661,16 +740,48 @@ impl Holds {
 }
 
 /// Drops one reference to value `id`; a value with none left is no longer live, and neither is
-/// what it kept (iteratively, so deep nesting cannot overflow the stack).
-fn release(refs: &mut [(u32, u64)], holds: &mut Holds, live: &mut u64, id: usize) {
+/// what it kept (iteratively, so deep nesting cannot overflow the stack). `freed` sees the id and
+/// size of every value whose bytes this frees.
+fn release(
+    refs: &mut [(u32, u64)],
+    holds: &Holds,
+    live: &mut u64,
+    id: usize,
+    mut freed: impl FnMut(usize, u64),
+) {
     let mut pending = vec![id];
     while let Some(id) = pending.pop() {
         let r = &mut refs[id];
         r.0 -= 1;
         if r.0 == 0 {
             *live -= r.1;
+            freed(id, r.1);
             pending.extend(holds.held_by(id));
         }
+    }
+}
+
+/// What the executor's buffer pool may hold: it keeps at most [`Pool::CAPACITY`] freed field
+/// buffers, each the buffer of a value freed earlier and reused only by an allocation of exactly
+/// its size, so the largest `CAPACITY` values freed so far bound it.
+///
+/// [`Pool::CAPACITY`]: crate::exec::Pool::CAPACITY
+#[derive(Default)]
+struct PoolBound {
+    largest: [u64; crate::exec::Pool::CAPACITY],
+}
+
+impl PoolBound {
+    fn freed(&mut self, bytes: u64) {
+        // `largest` is kept in descending order.
+        if let Some(i) = self.largest.iter().position(|&b| bytes > b) {
+            self.largest[i..].rotate_right(1);
+            self.largest[i] = bytes;
+        }
+    }
+
+    fn bytes(&self) -> u64 {
+        self.largest.iter().fold(0u64, |a, &b| a.saturating_add(b))
     }
 }
 

@@ -191,7 +191,7 @@ pub fn infer_terrain_material(_ctx: &InferCtx<'_>) -> Result<Inferred, TypeError
 /// `i` at position `i / 255` (the colour gradient's own table, so it equals `gradient` of a ramp).
 fn bake(stops: &[f32]) -> Result<Shared, ExecError> {
     let n = Terrain::GRADIENT_SAMPLES;
-    let lut = super::combine::gradient_lut(stops, false);
+    let lut = super::combine::gradient_lut(stops, false).ok_or_else(oom)?;
     let mut f = Field::try_new(Shape::new(1, [n, 1, 1], 4)).map_err(|_| oom())?;
     let step = super::combine::LUT_SIZE / (n as usize - 1);
     for (i, px) in f.data_mut().chunks_exact_mut(4).enumerate() {
