@@ -5,6 +5,11 @@
 //! run on a number of threads, and its outputs are read by kind and shape and copied out:
 //! fields as `f32` samples, meshes as positions, normals, UVs and indices.
 //!
+//! The scene half plays a scene program: an intro is made of a run's outputs (the runtime's
+//! `Intro`: its resources and materials by id, its scenes and tempo), and a frame handle is
+//! filled with what is on screen at any time (`Intro::frame_into`, reusing the frame's
+//! memory), then read as one plain struct for its scalars and counted copies of its lists.
+//!
 //! Design, stated once:
 //! - **Handles, not pointers.** Programs and outputs are `uint64_t` handles into
 //!   generation-checked tables (`handles.rs`): a freed, stale, made-up or wrong-type handle is
@@ -15,18 +20,25 @@
 //!   function and the cause. No function aborts, panics or writes through a NULL pointer.
 //! - **Data is copied out** into the caller's buffers (with a size query), so no pointer into
 //!   the library's memory can dangle after a free.
-//! - **Room to grow.** Each kind of object has its own handle type and table tag, and its
-//!   functions their own prefix (`grotto_program_`, `grotto_outputs_`), so the scene and frame
-//!   API can be added beside them (`grotto_scene_…`, `grotto_frame_…`) without changing these.
+//! - **One handle type per kind of object**, with its own table tag and function prefix
+//!   (`grotto_program_`, `grotto_outputs_`, `grotto_intro_`, `grotto_frame_`), so a handle of
+//!   one kind passed for another is refused like a freed one.
+//! - **Plain C structs**: no unions, no padding, ids as `uint32_t` with `GROTTO_NONE` for none,
+//!   so every byte copied out is defined and the layouts are checked through a C compiler.
 //!
 //! The operators compiled in are the runtime's cargo features (`all-ops` by default); a program
 //! using one left out is refused with `GROTTO_ERR_NOT_COMPILED`, naming it by opcode (and by
 //! name with the `meta` feature).
 
+// `types.rs` and `scene_types.rs` hold the C types, `ffi/` the exported functions (the only
+// `unsafe` code), `state.rs` and `intro.rs` the safe core behind them.
 mod ffi;
 mod handles;
+mod intro;
+mod scene_types;
 mod state;
 mod types;
 
 pub use ffi::*;
+pub use scene_types::*;
 pub use types::*;

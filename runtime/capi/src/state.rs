@@ -1,5 +1,6 @@
 //! The safe core of the C interface: the handle tables behind one lock, and what each function
-//! does once its pointers have been checked and turned into Rust values (`ffi.rs` does that).
+//! of the content API does once its pointers have been checked and turned into Rust values
+//! (`ffi/` does that; `intro.rs` is the scene half's core).
 //!
 //! A run holds the lock only to look its program up and to store its outputs, so runs on
 //! several C threads proceed side by side; a program freed while it runs lives until the run
@@ -7,13 +8,33 @@
 
 use std::sync::{Arc, Mutex, MutexGuard};
 
+use grotto_runtime::scene::Intro;
 use grotto_runtime::{
-    ExecError, ExecErrorKind, Executor, Limits, Program, ValidateError, ValidateErrorKind,
-    ValidatedProgram, Value,
+    ExecError, ExecErrorKind, Executor, Limits, Program, SceneError, ValidateError,
+    ValidateErrorKind, ValidatedProgram, Value,
 };
 
 use crate::handles::Table;
+use crate::intro::Bound;
 use crate::types::*;
+
+/// What an index names, for messages.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Item {
+    Output,
+    Resource,
+    Material,
+}
+
+impl Item {
+    fn name(self) -> &'static str {
+        match self {
+            Item::Output => "output",
+            Item::Resource => "resource",
+            Item::Material => "material",
+        }
+    }
+}
 
 /// Why a function failed; [`Failure::code`] is the status it returns.
 #[derive(Clone, Copy, Debug)]
@@ -23,11 +44,13 @@ pub enum Failure {
     /// This handle argument is not live.
     Handle(&'static str),
     Index {
+        what: Item,
         index: u32,
         count: usize,
     },
-    /// The output is `found`, not what the function reads.
+    /// The output (or resource) is `found`, not what the function reads.
     Kind {
+        what: Item,
         index: u32,
         found: u32,
     },
@@ -38,8 +61,16 @@ pub enum Failure {
     Threads(u32),
     /// A length C can pass but no slice can have (above `isize::MAX` bytes).
     Length(usize),
+    /// A time that is NaN.
+    Time,
+    /// An aspect ratio that is not a finite positive number.
+    Aspect(f32),
     Validate(ValidateError),
     Exec(ExecError),
+    /// The outputs cannot be played.
+    Scene(SceneError),
+    /// The frame was made for another intro.
+    Mismatch,
     /// The handle table could not grow.
     Handles,
 }
@@ -52,7 +83,9 @@ impl Failure {
             Failure::Index { .. } => GROTTO_ERR_INDEX,
             Failure::Kind { .. } => GROTTO_ERR_KIND,
             Failure::Buffer { .. } => GROTTO_ERR_BUFFER,
-            Failure::Threads(_) | Failure::Length(_) => GROTTO_ERR_ARGUMENT,
+            Failure::Threads(_) | Failure::Length(_) | Failure::Time | Failure::Aspect(_) => {
+                GROTTO_ERR_ARGUMENT
+            }
             Failure::Validate(e) => match e.kind {
                 ValidateErrorKind::Decode(_) => GROTTO_ERR_DECODE,
                 ValidateErrorKind::NotCompiled { .. } => GROTTO_ERR_NOT_COMPILED,
@@ -62,6 +95,9 @@ impl Failure {
                 ExecErrorKind::OutOfMemory => GROTTO_ERR_MEMORY,
                 _ => GROTTO_ERR_RUN,
             },
+            Failure::Scene(SceneError::NoTimeline) => GROTTO_ERR_NO_SCENE,
+            Failure::Scene(SceneError::OutOfMemory) => GROTTO_ERR_MEMORY,
+            Failure::Mismatch => GROTTO_ERR_MISMATCH,
             Failure::Handles => GROTTO_ERR_MEMORY,
         }
     }
@@ -83,17 +119,18 @@ impl core::fmt::Display for Failure {
             Failure::Handle(what) => {
                 write!(f, "{what} is not a live handle (freed, or never made)")
             }
-            Failure::Index { index, count } => {
-                write!(f, "output {index} does not exist ({count} outputs)")
+            Failure::Index { what, index, count } => {
+                let what = what.name();
+                write!(f, "{what} {index} does not exist ({count} {what}s)")
             }
-            Failure::Kind { index, found } => {
+            Failure::Kind { what, index, found } => {
                 let kind = match *found {
                     GROTTO_KIND_MESH => "a mesh",
                     GROTTO_KIND_CUBE => "a cube map",
                     GROTTO_KIND_SCENE => "a scene part",
                     _ => "a field",
                 };
-                write!(f, "output {index} is {kind}")
+                write!(f, "{} {index} is {kind}", what.name())
             }
             Failure::Buffer { needed, capacity } => {
                 write!(f, "the buffer holds {capacity} elements, {needed} needed")
@@ -102,28 +139,41 @@ impl core::fmt::Display for Failure {
                 write!(f, "threads is {n}, must be 1 to {GROTTO_MAX_THREADS}")
             }
             Failure::Length(n) => write!(f, "length {n} is too large"),
+            Failure::Time => write!(f, "the time is NaN (the frame is left as it was)"),
+            Failure::Aspect(a) => write!(f, "aspect ratio {a} is not a positive finite number"),
             Failure::Validate(e) => write!(f, "{e}"),
             Failure::Exec(e) => write!(f, "{e}"),
+            Failure::Scene(e) => write!(f, "{e}"),
+            Failure::Mismatch => write!(f, "the frame was made for another intro"),
             Failure::Handles => write!(f, "out of memory for handles"),
         }
     }
 }
 
-struct State {
+pub(crate) struct State {
     programs: Table<Arc<ValidatedProgram>>,
     outputs: Table<Vec<Value>>,
+    pub(crate) intros: Table<Shared<Intro>>,
+    pub(crate) frames: Table<Shared<Bound>>,
 }
 
 static STATE: Mutex<State> = Mutex::new(State {
     programs: Table::new(1),
     outputs: Table::new(2),
+    intros: Table::new(3),
+    frames: Table::new(4),
 });
 
-fn state() -> MutexGuard<'static, State> {
-    // Nothing panics while holding the lock; if something did, the tables are still whole.
-    STATE
-        .lock()
-        .unwrap_or_else(|poisoned| poisoned.into_inner())
+/// A value several C threads may use: looked up under the table lock, used under its own.
+pub(crate) type Shared<T> = Arc<Mutex<T>>;
+
+/// Locks `m`. Nothing panics while holding a lock; if something did, the value is still whole.
+pub(crate) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+pub(crate) fn state() -> MutexGuard<'static, State> {
+    lock(&STATE)
 }
 
 pub fn load(bytes: &[u8], limits: &Limits) -> Result<grotto_program, Failure> {
@@ -159,6 +209,7 @@ pub fn program_output_info(
     let program = program(handle)?;
     let types = program.outputs();
     let ty = types.get(index as usize).ok_or(Failure::Index {
+        what: Item::Output,
         index,
         count: types.len(),
     })?;
@@ -193,10 +244,24 @@ pub fn with_output<R>(
         .get(handle)
         .ok_or(Failure::Handle("outputs"))?;
     let value = values.get(index as usize).ok_or(Failure::Index {
+        what: Item::Output,
         index,
         count: values.len(),
     })?;
     f(value)
+}
+
+/// Calls `f` with every output of `handle`, under the lock.
+pub fn with_outputs<R>(
+    handle: grotto_outputs,
+    f: impl FnOnce(&[Value]) -> Result<R, Failure>,
+) -> Result<R, Failure> {
+    let state = state();
+    let values = state
+        .outputs
+        .get(handle)
+        .ok_or(Failure::Handle("outputs"))?;
+    f(values)
 }
 
 pub fn output_count(handle: grotto_outputs) -> Result<u32, Failure> {
@@ -219,10 +284,15 @@ pub enum Array {
     Indices,
 }
 
-/// The array `which` of `value`, as the 4-byte elements C receives (floats, or `u32` indices).
-pub fn array(value: &Value, index: u32, which: Array) -> Result<Elements<'_>, Failure> {
+/// The array `which` of `value` (output or resource `index`), as the 4-byte elements C
+/// receives (floats, or `u32` indices).
+pub fn array(value: &Value, what: Item, index: u32, which: Array) -> Result<Elements<'_>, Failure> {
     let kind = grotto_output_info::of_value(value).kind;
-    let wrong = Failure::Kind { index, found: kind };
+    let wrong = Failure::Kind {
+        what,
+        index,
+        found: kind,
+    };
     match (which, value.field(), value.mesh()) {
         (Array::Samples, Some(f), _) => Ok(Elements::F32(f.data())),
         (Array::Positions, _, Some(m)) => Ok(Elements::F32x3(&m.positions)),

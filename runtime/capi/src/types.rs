@@ -24,13 +24,14 @@ pub const GROTTO_OK: grotto_status = 0;
 pub const GROTTO_ERR_NULL: grotto_status = 1;
 /// A handle that is not live: never made, already freed, or of the other handle type.
 pub const GROTTO_ERR_HANDLE: grotto_status = 2;
-/// An output index past the last output.
+/// An index past the last output (resource, material).
 pub const GROTTO_ERR_INDEX: grotto_status = 3;
 /// The output is not of the kind asked for (a mesh's data asked of a field, or the reverse).
 pub const GROTTO_ERR_KIND: grotto_status = 4;
 /// The buffer is smaller than the data; nothing was written, `*len` holds the size needed.
 pub const GROTTO_ERR_BUFFER: grotto_status = 5;
-/// An argument out of its range (a thread count of 0 or above [`GROTTO_MAX_THREADS`]).
+/// An argument out of its range (a thread count of 0 or above [`GROTTO_MAX_THREADS`], a NaN
+/// time, an aspect ratio that is not finite and positive).
 pub const GROTTO_ERR_ARGUMENT: grotto_status = 6;
 /// The bytes are not valid bytecode (the offset names the first bad byte).
 pub const GROTTO_ERR_DECODE: grotto_status = 7;
@@ -42,6 +43,10 @@ pub const GROTTO_ERR_NOT_COMPILED: grotto_status = 9;
 pub const GROTTO_ERR_MEMORY: grotto_status = 10;
 /// The run stopped: a mesh exceeded its triangle limit.
 pub const GROTTO_ERR_RUN: grotto_status = 11;
+/// The outputs have no timeline or scene to make an intro of.
+pub const GROTTO_ERR_NO_SCENE: grotto_status = 12;
+/// A frame filled by an intro it was not made for.
+pub const GROTTO_ERR_MISMATCH: grotto_status = 13;
 
 /// `grotto_error.offset` of an error that concerns no byte of a program.
 pub const GROTTO_NO_OFFSET: u32 = u32::MAX;

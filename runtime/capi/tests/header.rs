@@ -13,11 +13,30 @@ mod common;
 #[allow(dead_code, reason = "only the layouts and constants are checked")]
 mod types;
 
+#[path = "../src/scene_types.rs"]
+#[allow(dead_code, reason = "only the layouts and constants are checked")]
+mod scene_types;
+
 use std::collections::BTreeMap;
 use std::process::Command;
 
 use common::*;
+use scene_types::*;
 use types::*;
+
+/// The files that define the C types: the content API's, then the scene half's.
+const TYPE_FILES: [&str; 2] = ["src/types.rs", "src/scene_types.rs"];
+
+/// The files that define the exported functions.
+const FUNCTION_FILES: [&str; 2] = ["src/ffi/mod.rs", "src/ffi/scene.rs"];
+
+/// The text of `files`, one after another.
+fn sources(files: &[&str]) -> String {
+    files
+        .iter()
+        .map(|f| std::fs::read_to_string(crate_dir().join(f)).unwrap())
+        .collect()
+}
 
 /// `/* … */` comments and newlines out, runs of whitespace as one space.
 fn c_code(text: &str) -> String {
@@ -98,9 +117,9 @@ fn header_functions(code: &str) -> BTreeMap<String, (Vec<(String, String)>, Stri
     out
 }
 
-/// Exported functions of `src/ffi.rs`, in C spelling.
+/// Exported functions of `src/ffi/`, in C spelling.
 fn rust_functions() -> BTreeMap<String, (Vec<(String, String)>, String)> {
-    let src = std::fs::read_to_string(crate_dir().join("src/ffi.rs")).unwrap();
+    let src = sources(&FUNCTION_FILES);
     let mut out = BTreeMap::new();
     for chunk in src.split("pub unsafe extern \"C\" fn ").skip(1) {
         let open = chunk.find('(').unwrap();
@@ -121,9 +140,9 @@ fn rust_functions() -> BTreeMap<String, (Vec<(String, String)>, String)> {
     out
 }
 
-/// `pub struct NAME { pub field: Type, … }` of `src/types.rs`, in C spelling.
+/// `pub struct NAME { pub field: Type, … }` of the type files, in C spelling.
 fn rust_structs() -> BTreeMap<String, Vec<(String, String)>> {
-    let src = std::fs::read_to_string(crate_dir().join("src/types.rs")).unwrap();
+    let src = sources(&TYPE_FILES);
     let mut out = BTreeMap::new();
     for chunk in src.split("pub struct ").skip(1) {
         let name = chunk[..chunk.find(' ').unwrap()].to_string();
@@ -165,9 +184,9 @@ fn header_structs(code: &str) -> BTreeMap<String, Vec<(String, String)>> {
     out
 }
 
-/// `pub const NAME` and `pub type NAME = T` of `src/types.rs`.
+/// `pub const NAME` and `pub type NAME = T` of the type files.
 fn rust_names(prefix: &str) -> Vec<String> {
-    let src = std::fs::read_to_string(crate_dir().join("src/types.rs")).unwrap();
+    let src = sources(&TYPE_FILES);
     src.lines()
         .filter_map(|l| l.strip_prefix(prefix))
         .map(|l| l[..l.find([':', ' ']).unwrap()].to_string())
@@ -180,9 +199,21 @@ macro_rules! values {
     };
 }
 
+/// The size of the field an accessor reaches (no value of `T` needed).
+fn field_size<T, F>(_: fn(&T) -> &F) -> usize {
+    size_of::<F>()
+}
+
+/// (struct, field, offset, struct size, field size) of every field listed.
 macro_rules! offsets {
     ($($ty:ident { $($field:ident),* $(,)? })*) => {
-        [$($((stringify!($ty), stringify!($field), core::mem::offset_of!($ty, $field), size_of::<$ty>())),*),*]
+        [$($((
+            stringify!($ty),
+            stringify!($field),
+            core::mem::offset_of!($ty, $field),
+            size_of::<$ty>(),
+            field_size(|s: &$ty| &s.$field),
+        )),*),*]
     };
 }
 
@@ -194,24 +225,36 @@ fn the_header_declares_what_the_library_exports() {
     assert_eq!(
         header_functions(&code),
         rust_functions(),
-        "functions of grotto.h (left) and src/ffi.rs (right)"
+        "functions of grotto.h (left) and src/ffi/ (right)"
     );
     assert_eq!(
         header_structs(&code),
         rust_structs(),
-        "structs of grotto.h (left) and src/types.rs (right)"
+        "structs of grotto.h (left) and the type files (right)"
     );
-    for (name, ty) in [
+    let typedefs = [
         ("grotto_status", "int32_t"),
         ("grotto_program", "uint64_t"),
         ("grotto_outputs", "uint64_t"),
-    ] {
+        ("grotto_intro", "uint64_t"),
+        ("grotto_frame", "uint64_t"),
+    ];
+    for (name, ty) in typedefs {
         assert!(code.contains(&format!("typedef {ty} {name};")), "{name}");
     }
     assert_eq!(
         rust_names("pub type "),
-        ["grotto_status", "grotto_program", "grotto_outputs"]
+        typedefs.map(|(name, _)| name),
+        "every type alias is checked"
     );
+    // The aliases' widths, through the compiler too (below).
+    let widths = [
+        ("grotto_status", size_of::<grotto_status>()),
+        ("grotto_program", size_of::<grotto_program>()),
+        ("grotto_outputs", size_of::<grotto_outputs>()),
+        ("grotto_intro", size_of::<grotto_intro>()),
+        ("grotto_frame", size_of::<grotto_frame>()),
+    ];
 
     // Constants: every one in both, with the same value (checked by the C compiler).
     let values = values!(
@@ -227,12 +270,26 @@ fn the_header_declares_what_the_library_exports() {
         GROTTO_ERR_NOT_COMPILED,
         GROTTO_ERR_MEMORY,
         GROTTO_ERR_RUN,
+        GROTTO_ERR_NO_SCENE,
+        GROTTO_ERR_MISMATCH,
         GROTTO_NO_OFFSET,
         GROTTO_MAX_THREADS,
         GROTTO_KIND_FIELD,
         GROTTO_KIND_CUBE,
         GROTTO_KIND_MESH,
         GROTTO_KIND_SCENE,
+        GROTTO_NONE,
+        GROTTO_MATERIAL_TRIPLANAR,
+        GROTTO_MATERIAL_CAVE,
+        GROTTO_MATERIAL_TERRAIN,
+        GROTTO_MATERIAL_WATER,
+        GROTTO_REFLECTION_SKY,
+        GROTTO_REFLECTION_CUBE,
+        GROTTO_REFLECTION_CAPTURE,
+        GROTTO_FACING_CAMERA,
+        GROTTO_FACING_FIXED,
+        GROTTO_BLEND_ALPHA,
+        GROTTO_BLEND_ADDITIVE,
     );
     let mut listed: Vec<String> = values.iter().map(|(n, _)| n.to_string()).collect();
     listed.push("GROTTO_MESSAGE_BYTES".into());
@@ -257,9 +314,44 @@ fn the_header_declares_what_the_library_exports() {
             max_outputs, max_triangles, max_program_bytes
         }
         grotto_output_info { kind, dims, size, channels, values, vertices, triangles, uvs }
+        grotto_intro_desc { duration, bpm, music_start, scenes, resources, materials, font }
+        grotto_scene_span { start, duration }
+        grotto_surface { albedo, normal, colour, scale, bump, specular, sharpness }
+        grotto_cave {
+            ceiling, floor, wall, layers, layers_strength, layers_scale, caustics,
+            caustics_strength, caustics_scale, moisture, moisture_strength, flat
+        }
+        grotto_terrain { altitude, steep, low, high, steep_from, steep_to, has_detail, detail }
+        grotto_water {
+            ripples, reflection, reflection_cube, colour, reflectivity, ripple_scale,
+            ripple_strength
+        }
+        grotto_material { kind, triplanar, cave, terrain, water }
+        grotto_frame_desc {
+            time, beat, scene, scene_time, fade, ended, camera_position, camera_forward,
+            camera_up, fov_y, z_near, z_far, view_matrix, sky, background, light_direction,
+            light_colour, ambient_colour, fog_colour, fog_density, fog_falloff, fog_base, capture,
+            capture_centre, objects, moving_meshes, vertices, particle_batches, particles,
+            texture_updates, glyphs
+        }
+        grotto_object { mesh, material, model, phase }
+        grotto_moving_mesh { topology, material, first, count }
+        grotto_vertex { position, normal, uv }
+        grotto_particle_batch { texture, facing, blend, first, count }
+        grotto_particle { position, size, colour, normal, angle }
+        grotto_texture_update { resource, reserved, version }
+        grotto_glyph { anchor, min, max, uv_min, uv_max, colour }
     );
     let fields: usize = rust_structs().values().map(Vec::len).sum();
     assert_eq!(offsets.len(), fields, "every field's offset is checked");
+    // No struct has padding, so every byte a copy function writes is defined.
+    let mut filled: BTreeMap<&str, (usize, usize)> = BTreeMap::new();
+    for (ty, _, _, size, field) in offsets {
+        filled.entry(ty).or_insert((size, 0)).1 += field;
+    }
+    for (ty, (size, fields)) in filled {
+        assert_eq!(size, fields, "{ty} has {} bytes of padding", size - fields);
+    }
 
     let mut check_c = String::from("#include <stddef.h>\n#include \"grotto.h\"\n");
     for (name, value) in values {
@@ -267,7 +359,10 @@ fn the_header_declares_what_the_library_exports() {
     }
     check_c +=
         &format!("_Static_assert(GROTTO_MESSAGE_BYTES == {GROTTO_MESSAGE_BYTES}, \"message\");\n");
-    for (ty, field, offset, size) in offsets {
+    for (name, width) in widths {
+        check_c += &format!("_Static_assert(sizeof({name}) == {width}, \"sizeof {name}\");\n");
+    }
+    for (ty, field, offset, size, _) in offsets {
         check_c += &format!(
             "_Static_assert(offsetof({ty}, {field}) == {offset}, \"{ty}.{field}\");\n\
              _Static_assert(sizeof({ty}) == {size}, \"sizeof {ty}\");\n"

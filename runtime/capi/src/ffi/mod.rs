@@ -1,6 +1,7 @@
-//! The exported functions: each checks its pointers, calls the safe core (`state.rs`) and
-//! reports the outcome as a status and, when the caller passed a `grotto_error`, a code, an
-//! offset and a message.
+//! The exported functions: each checks its pointers, calls the safe core (`state.rs`,
+//! `intro.rs`) and reports the outcome as a status and, when the caller passed a
+//! `grotto_error`, a code, an offset and a message. This file has the content API and the
+//! helpers every function shares; `scene.rs` the intro and frame functions.
 //!
 //! This is the only module with `unsafe` code: turning C's pointers into Rust values. Every
 //! pointer is checked for NULL before use; writes through out-pointers are unaligned writes, so
@@ -17,10 +18,16 @@ use core::ffi::c_char;
 use core::fmt::Write as _;
 use core::ptr::{self, NonNull};
 
-use grotto_runtime::Limits;
+use grotto_runtime::{Limits, Value};
 
-use crate::state::{self, Array, Elements, Failure};
+use crate::intro;
+use crate::scene_types::*;
+use crate::state::{self, Array, Elements, Failure, Item};
 use crate::types::*;
+
+mod scene;
+
+pub use scene::*;
 
 /// Writes `value` through `out` when it is not NULL.
 ///
@@ -104,43 +111,93 @@ unsafe fn finish(function: &str, result: Result<(), Failure>, error: *mut grotto
     code
 }
 
-/// Copies element array `which` of output `index` into `data` (room for `capacity` elements),
-/// and its length in elements into `len`.
+/// The buffer rules every copy function shares: stores `needed` in `*len` (when `len` is not
+/// NULL); with `data` NULL and `capacity` 0 it is a size query (then `len` must not be NULL);
+/// otherwise `data` must not be NULL and must have room for `needed` elements. Returns whether
+/// to copy.
+///
+/// # Safety
+/// `len` is NULL or valid for writing a `size_t`.
+unsafe fn room(
+    needed: usize,
+    data_is_null: bool,
+    capacity: usize,
+    len: *mut usize,
+) -> Result<bool, Failure> {
+    // SAFETY: `len` is NULL or writable (the caller's contract).
+    unsafe { put(len, needed) };
+    if data_is_null {
+        return match (capacity, len.is_null()) {
+            (0, false) => Ok(false),
+            (0, true) => Err(Failure::Null("len")),
+            _ => Err(Failure::Null("data")),
+        };
+    }
+    if capacity < needed {
+        return Err(Failure::Buffer { needed, capacity });
+    }
+    Ok(true)
+}
+
+/// Copies `items` into `data` (room for `capacity` of them) by the buffer rules of [`room`].
+///
+/// # Safety
+/// `data` is NULL or valid for writing `capacity` elements of `T` (any alignment); `len` is
+/// NULL or valid for writing a `size_t`.
+unsafe fn copy_items<T>(
+    items: impl ExactSizeIterator<Item = T>,
+    data: *mut T,
+    capacity: usize,
+    len: *mut usize,
+) -> Result<(), Failure> {
+    // SAFETY: the caller's contract for `len`.
+    if unsafe { room(items.len(), data.is_null(), capacity, len) }? {
+        for (i, item) in items.enumerate() {
+            // SAFETY: `data` is not NULL and has room for `capacity` elements, and
+            // `i < items.len() <= capacity`; an unaligned write needs no alignment.
+            unsafe { data.add(i).write_unaligned(item) };
+        }
+    }
+    Ok(())
+}
+
+/// What a copy function reads an array of: a run's output, or an intro's resource.
+#[derive(Clone, Copy, Debug)]
+enum Source {
+    Output(grotto_outputs),
+    Resource(grotto_intro),
+}
+
+/// Copies element array `which` of output (or resource) `index` into `data` (room for
+/// `capacity` elements), and its length in elements into `len`.
 ///
 /// # Safety
 /// `data` is NULL or valid for writing `capacity` 4-byte elements; `len` is NULL or valid for
 /// writing a `size_t`.
 unsafe fn copy_out(
-    outputs: grotto_outputs,
+    source: Source,
     index: u32,
     which: Array,
     data: *mut u8,
     capacity: usize,
     len: *mut usize,
 ) -> Result<(), Failure> {
-    state::with_output(outputs, index, |value| {
-        let elements: Elements<'_> = state::array(value, index, which)?;
-        let needed = elements.len();
+    let copy = |value: &Value, what: Item| {
+        let elements: Elements<'_> = state::array(value, what, index, which)?;
         // SAFETY: `len` is NULL or writable (the caller's contract).
-        unsafe { put(len, needed) };
-        if data.is_null() {
-            // A size query: NULL data with no room asks only for the length.
-            return match (capacity, len.is_null()) {
-                (0, false) => Ok(()),
-                (0, true) => Err(Failure::Null("len")),
-                _ => Err(Failure::Null("data")),
-            };
+        if unsafe { room(elements.len(), data.is_null(), capacity, len) }? {
+            // SAFETY: `elements` is a live array of `elements.bytes()` bytes (its lock is
+            // held); `data` is not NULL and has room for `capacity ≥ elements.len()` elements
+            // of 4 bytes by the caller's contract; a byte copy needs no alignment; a Rust array
+            // and a C buffer do not overlap.
+            unsafe { ptr::copy_nonoverlapping(elements.as_ptr(), data, elements.bytes()) };
         }
-        if capacity < needed {
-            return Err(Failure::Buffer { needed, capacity });
-        }
-        // SAFETY: `elements` is a live array of `elements.bytes()` bytes (the lock is held);
-        // `data` is not NULL and has room for `capacity ≥ needed` elements of 4 bytes by the
-        // caller's contract; a byte copy needs no alignment; a Rust array and a C buffer do not
-        // overlap.
-        unsafe { ptr::copy_nonoverlapping(elements.as_ptr(), data, elements.bytes()) };
         Ok(())
-    })
+    };
+    match source {
+        Source::Output(outputs) => state::with_output(outputs, index, |v| copy(v, Item::Output)),
+        Source::Resource(intro) => intro::with_resource(intro, index, |v| copy(v, Item::Resource)),
+    }
 }
 
 /// Fills `*limits` with the runtime's default limits (generous: for a desktop machine).
@@ -351,13 +408,13 @@ pub unsafe extern "C" fn grotto_outputs_info(
     unsafe { finish("grotto_outputs_info", result, error) }
 }
 
-/// The shared body of the five copy functions.
+/// The shared body of the ten array copy functions (five of outputs, five of resources).
 ///
 /// # Safety
 /// As [`copy_out`], and `error` NULL or writable.
 unsafe fn copy_function(
     function: &str,
-    outputs: grotto_outputs,
+    source: Source,
     index: u32,
     which: Array,
     data: *mut u8,
@@ -366,7 +423,7 @@ unsafe fn copy_function(
     error: *mut grotto_error,
 ) -> grotto_status {
     // SAFETY: the caller's contract, passed on.
-    let result = unsafe { copy_out(outputs, index, which, data, capacity, len) };
+    let result = unsafe { copy_out(source, index, which, data, capacity, len) };
     // SAFETY: the caller's contract for `error`.
     unsafe { finish(function, result, error) }
 }
@@ -391,7 +448,7 @@ pub unsafe extern "C" fn grotto_outputs_field(
     unsafe {
         copy_function(
             "grotto_outputs_field",
-            outputs,
+            Source::Output(outputs),
             index,
             Array::Samples,
             data.cast(),
@@ -420,7 +477,7 @@ pub unsafe extern "C" fn grotto_outputs_positions(
     unsafe {
         copy_function(
             "grotto_outputs_positions",
-            outputs,
+            Source::Output(outputs),
             index,
             Array::Positions,
             data.cast(),
@@ -448,7 +505,7 @@ pub unsafe extern "C" fn grotto_outputs_normals(
     unsafe {
         copy_function(
             "grotto_outputs_normals",
-            outputs,
+            Source::Output(outputs),
             index,
             Array::Normals,
             data.cast(),
@@ -477,7 +534,7 @@ pub unsafe extern "C" fn grotto_outputs_uvs(
     unsafe {
         copy_function(
             "grotto_outputs_uvs",
-            outputs,
+            Source::Output(outputs),
             index,
             Array::Uvs,
             data.cast(),
@@ -506,7 +563,7 @@ pub unsafe extern "C" fn grotto_outputs_indices(
     unsafe {
         copy_function(
             "grotto_outputs_indices",
-            outputs,
+            Source::Output(outputs),
             index,
             Array::Indices,
             data.cast(),
