@@ -1,17 +1,20 @@
 /* misuse.c: the C interface under every misuse C can express. Built and run by tests/c.rs,
  * under AddressSanitizer (and LeakSanitizer) where the compiler has it.
  *
- * Usage: misuse PROGRAM.gbc, where the program has a 2D field as output 0 and a mesh as
- * output 1. Every call must return the status it is expected to (most of them an error), fill
- * the error report consistently, and never crash; the process exits 0 only if all did.
+ * Usage: misuse PROGRAM.gbc SCENE.gbc, where the first program has a 2D field as output 0 and
+ * a mesh as output 1, and the second a timeline of two scenes with objects and a caption (the
+ * example's scene project). Every call must return the status it is expected to (most of them
+ * an error), fill the error report consistently, and never crash; the process exits 0 only if
+ * all did.
  */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "grotto.h"
 
-static unsigned long checks, failures;
+static unsigned long checks, failures, played;
 
 static void fail(const char *what, int line, grotto_status got, const grotto_error *e) {
     failures++;
@@ -56,7 +59,7 @@ static int report_ok(grotto_status got, const grotto_error *e) {
         }                                                                                       \
     } while (0)
 
-static int known(grotto_status s) { return s >= GROTTO_OK && s <= GROTTO_ERR_RUN; }
+static int known(grotto_status s) { return s >= GROTTO_OK && s <= GROTTO_ERR_MISMATCH; }
 
 /* A deterministic generator (xorshift64*), so a failure can be reproduced. */
 static uint64_t rng_state = 0x9E3779B97F4A7C15u;
@@ -82,8 +85,104 @@ static grotto_limits small_limits(void) {
     return l;
 }
 
-/* Loads `bytes`; if the program validates, runs it, reads every output and frees it all. Any
- * status is fine as long as it is a known one with a consistent report. */
+/* Reads a list (`function` with the leading arguments `...`): a size query that gives `want`,
+ * an exact copy, and one element too few refused. */
+#define READ_LIST(function, type, want, ...)                                                    \
+    do {                                                                                        \
+        size_t n_ = 0;                                                                          \
+        EXPECT(GROTTO_OK, function(__VA_ARGS__, NULL, 0, &n_, &e));                             \
+        if (n_ != (size_t)(want)) {                                                             \
+            fail(#function " counts what the description says", __LINE__, (grotto_status)n_,    \
+                 NULL);                                                                         \
+        }                                                                                       \
+        type *buf_ = malloc((n_ + 1) * sizeof *buf_);                                           \
+        EXPECT(GROTTO_OK, function(__VA_ARGS__, buf_, n_, &n_, &e));                            \
+        if (n_ > 0) {                                                                           \
+            EXPECT(GROTTO_ERR_BUFFER, function(__VA_ARGS__, buf_, n_ - 1, &n_, &e));            \
+        }                                                                                       \
+        free(buf_);                                                                             \
+    } while (0)
+
+static void read_frame(grotto_frame frame, grotto_frame_desc *d) {
+    EXPECT(GROTTO_OK, grotto_frame_describe(frame, d, &e));
+    READ_LIST(grotto_frame_objects, grotto_object, d->objects, frame);
+    READ_LIST(grotto_frame_moving_meshes, grotto_moving_mesh, d->moving_meshes, frame);
+    READ_LIST(grotto_frame_vertices, grotto_vertex, d->vertices, frame);
+    READ_LIST(grotto_frame_particle_batches, grotto_particle_batch, d->particle_batches, frame);
+    READ_LIST(grotto_frame_particles, grotto_particle, d->particles, frame);
+    READ_LIST(grotto_frame_texture_updates, grotto_texture_update, d->texture_updates, frame);
+    READ_LIST(grotto_frame_glyphs, grotto_glyph, d->glyphs, frame);
+    float m[16];
+    EXPECT(GROTTO_OK, grotto_frame_projection(frame, 1.5f, m, &e));
+}
+
+/* Reads every array of every resource of an intro, and one past the last. */
+static void read_resources(grotto_intro intro, uint32_t count) {
+    for (uint32_t id = 0; id <= count; id++) {
+        grotto_output_info info;
+        if (id == count) {
+            EXPECT(GROTTO_ERR_INDEX, grotto_intro_resource_info(intro, id, &info, &e));
+            EXPECT(GROTTO_ERR_INDEX, grotto_intro_resource_field(intro, id, NULL, 0, &info.values,
+                                                                 &e));
+            break;
+        }
+        EXPECT(GROTTO_OK, grotto_intro_resource_info(intro, id, &info, &e));
+        if (info.kind == GROTTO_KIND_MESH) {
+            READ_LIST(grotto_intro_resource_positions, float, 3 * info.vertices, intro, id);
+            READ_LIST(grotto_intro_resource_normals, float, 3 * info.vertices, intro, id);
+            READ_LIST(grotto_intro_resource_uvs, float, 2 * info.uvs, intro, id);
+            READ_LIST(grotto_intro_resource_indices, uint32_t, 3 * info.triangles, intro, id);
+            EXPECT(GROTTO_ERR_KIND, grotto_intro_resource_field(intro, id, NULL, 0, &info.values,
+                                                                &e));
+        } else {
+            READ_LIST(grotto_intro_resource_field, float, info.values, intro, id);
+            EXPECT(GROTTO_ERR_KIND, grotto_intro_resource_indices(intro, id, NULL, 0,
+                                                                  &info.values, &e));
+        }
+    }
+}
+
+/* If the outputs make an intro, plays it: every resource, material and list, at times through
+ * the timeline and past it, at NaN and the infinities. Any status is fine as long as it is a
+ * known one with a consistent report. */
+static void play_anything(grotto_outputs outputs) {
+    grotto_error e;
+    grotto_intro intro = 12345;
+    grotto_status s = grotto_intro_new(outputs, &intro, &e);
+    checks++;
+    if (!known(s) || !report_ok(s, &e) || (s != GROTTO_OK && intro != 0)) {
+        fail("grotto_intro_new(random)", __LINE__, s, &e);
+        return;
+    }
+    if (s != GROTTO_OK) {
+        return;
+    }
+    played++;
+    grotto_intro_desc d;
+    EXPECT(GROTTO_OK, grotto_intro_describe(intro, &d, &e));
+    READ_LIST(grotto_intro_scenes, grotto_scene_span, d.scenes, intro);
+    for (uint32_t id = 0; id <= d.materials; id++) {
+        grotto_material m;
+        EXPECT(id < d.materials ? GROTTO_OK : GROTTO_ERR_INDEX,
+               grotto_intro_material(intro, id, &m, &e));
+    }
+    read_resources(intro, d.resources);
+    grotto_frame frame;
+    EXPECT(GROTTO_OK, grotto_frame_new(intro, &frame, &e));
+    const float times[] = {0.0f, 0.3f * d.duration, d.duration, -1.0f, NAN, INFINITY, -INFINITY};
+    for (size_t i = 0; i < sizeof times / sizeof *times; i++) {
+        grotto_frame_desc f;
+        EXPECT(isnan(times[i]) ? GROTTO_ERR_ARGUMENT : GROTTO_OK,
+               grotto_intro_frame(intro, times[i], frame, &e));
+        read_frame(frame, &f);
+    }
+    EXPECT(GROTTO_OK, grotto_frame_free(frame, &e));
+    EXPECT(GROTTO_OK, grotto_intro_free(intro, &e));
+}
+
+/* Loads `bytes`; if the program validates, runs it, reads every output, plays it if it is a
+ * scene program and frees it all. Any status is fine as long as it is a known one with a
+ * consistent report. */
 static void load_anything(const uint8_t *bytes, size_t len, const grotto_limits *limits) {
     grotto_error e;
     grotto_program p = 12345;
@@ -110,15 +209,277 @@ static void load_anything(const uint8_t *bytes, size_t len, const grotto_limits 
             size_t got;
             grotto_status want = i < n ? GROTTO_OK : GROTTO_ERR_INDEX;
             EXPECT(want, grotto_outputs_info(o, i, &info, &e));
-            if (i < n && info.kind != GROTTO_KIND_MESH) {
+            if (i < n && info.kind == GROTTO_KIND_SCENE) {
+                /* Played (below), not read as data. */
+                EXPECT(GROTTO_ERR_KIND, grotto_outputs_field(o, i, NULL, 0, &got, &e));
+            } else if (i < n && info.kind != GROTTO_KIND_MESH) {
                 EXPECT(GROTTO_OK, grotto_outputs_field(o, i, NULL, 0, &got, &e));
             } else if (i < n) {
                 EXPECT(GROTTO_OK, grotto_outputs_indices(o, i, NULL, 0, &got, &e));
             }
         }
+        play_anything(o);
         EXPECT(GROTTO_OK, grotto_outputs_free(o, &e));
     }
     EXPECT(GROTTO_OK, grotto_program_free(p, &e));
+}
+
+/* Bit-level equality of two frame descriptions (the same bytes: the struct has no padding). */
+static int same_desc(const grotto_frame_desc *a, const grotto_frame_desc *b) {
+    return memcmp(a, b, sizeof *a) == 0;
+}
+
+/* The frame API under misuse: `scene` is the scene program, `content` the field-and-mesh one. */
+static void scene_misuse(const uint8_t *scene, size_t scene_len, const uint8_t *content,
+                         size_t content_len) {
+    grotto_program p = 0, q = 0;
+    grotto_outputs o = 0, plain = 0;
+    grotto_intro intro = 0, other = 0;
+    grotto_frame frame = 0, frame2 = 0;
+    grotto_intro_desc d;
+    grotto_frame_desc f, g;
+    size_t got = 0;
+    EXPECT(GROTTO_OK, grotto_program_load(scene, scene_len, NULL, &p, &e));
+    EXPECT(GROTTO_OK, grotto_program_run(p, 2, &o, &e));
+    EXPECT(GROTTO_OK, grotto_program_load(content, content_len, NULL, &q, &e));
+    EXPECT(GROTTO_OK, grotto_program_run(q, 1, &plain, &e));
+
+    /* Making an intro: NULL, handles of every other kind, outputs with no timeline. */
+    EXPECT(GROTTO_ERR_NULL, grotto_intro_new(o, NULL, &e));
+    EXPECT_NO_REPORT(GROTTO_ERR_NULL, grotto_intro_new(o, NULL, NULL));
+    intro = 99;
+    EXPECT(GROTTO_ERR_HANDLE, grotto_intro_new(0, &intro, &e));
+    if (intro != 0) {
+        fail("a failed grotto_intro_new sets its handle to 0", __LINE__, 0, NULL);
+    }
+    EXPECT(GROTTO_ERR_HANDLE, grotto_intro_new((grotto_outputs)p, &intro, &e));
+    EXPECT(GROTTO_ERR_NO_SCENE, grotto_intro_new(plain, &intro, &e));
+    EXPECT(GROTTO_OK, grotto_intro_new(o, &intro, &e));
+    EXPECT(GROTTO_OK, grotto_intro_new(o, &other, &e));
+    /* The intro keeps what it needs: the outputs can go. */
+    EXPECT(GROTTO_OK, grotto_outputs_free(o, &e));
+    grotto_intro dead = 99;
+    EXPECT(GROTTO_ERR_HANDLE, grotto_intro_new(o, &dead, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_intro_new((grotto_outputs)other, &dead, &e));
+    if (dead != 0) {
+        fail("a failed grotto_intro_new sets its handle to 0", __LINE__, 0, NULL);
+    }
+
+    /* The intro as a whole. */
+    EXPECT(GROTTO_ERR_NULL, grotto_intro_describe(intro, NULL, &e));
+    EXPECT(GROTTO_OK, grotto_intro_describe(intro, &d, &e));
+    if (d.scenes != 2 || d.materials != 3 || d.resources < 4 || d.font >= d.resources ||
+        !(d.duration > 0.0f) || !(d.bpm > 0.0f)) {
+        fail("the scene program's intro: 2 scenes, 3 materials, a font, a tempo", __LINE__,
+             (grotto_status)d.scenes, NULL);
+    }
+    grotto_scene_span spans[3];
+    memset(spans, 0x7f, sizeof spans);
+    EXPECT(GROTTO_ERR_NULL, grotto_intro_scenes(intro, NULL, 0, NULL, &e));
+    EXPECT(GROTTO_ERR_NULL, grotto_intro_scenes(intro, NULL, 2, &got, &e));
+    EXPECT(GROTTO_ERR_BUFFER, grotto_intro_scenes(intro, spans, 1, &got, &e));
+    if (got != 2 || spans[0].start == 0.0f) {
+        fail("a buffer too small: the size stored, nothing copied", __LINE__, (grotto_status)got,
+             NULL);
+    }
+    EXPECT(GROTTO_OK, grotto_intro_scenes(intro, spans, 3, &got, &e));
+    if (got != 2 || spans[0].start != 0.0f || spans[1].start != spans[0].duration ||
+        spans[1].start + spans[1].duration != d.duration) {
+        fail("the scenes follow one another", __LINE__, (grotto_status)got, NULL);
+    }
+    EXPECT(GROTTO_ERR_HANDLE, grotto_intro_scenes((grotto_intro)p, spans, 3, &got, &e));
+
+    /* Resources and materials. */
+    grotto_output_info info;
+    grotto_material m;
+    EXPECT(GROTTO_ERR_NULL, grotto_intro_resource_info(intro, 0, NULL, &e));
+    EXPECT(GROTTO_ERR_INDEX, grotto_intro_resource_info(intro, d.resources, &info, &e));
+    EXPECT(GROTTO_ERR_INDEX, grotto_intro_resource_info(intro, GROTTO_NONE, &info, &e));
+    EXPECT(GROTTO_ERR_INDEX, grotto_intro_resource_positions(intro, GROTTO_NONE, NULL, 0, &got,
+                                                             &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_intro_resource_info(0, 0, &info, &e));
+    EXPECT(GROTTO_OK, grotto_intro_resource_info(intro, d.font, &info, &e));
+    if (info.kind != GROTTO_KIND_FIELD || info.dims != 2 || info.channels != 1) {
+        fail("the font is a grey 2D field", __LINE__, (grotto_status)info.kind, NULL);
+    }
+    EXPECT(GROTTO_ERR_KIND, grotto_intro_resource_uvs(intro, d.font, NULL, 0, &got, &e));
+    EXPECT(GROTTO_ERR_NULL, grotto_intro_resource_field(intro, d.font, NULL, 5, &got, &e));
+    read_resources(intro, d.resources);
+    EXPECT(GROTTO_ERR_NULL, grotto_intro_material(intro, 0, NULL, &e));
+    EXPECT(GROTTO_ERR_INDEX, grotto_intro_material(intro, d.materials, &m, &e));
+    EXPECT(GROTTO_ERR_INDEX, grotto_intro_material(intro, UINT32_MAX, &m, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_intro_material((grotto_intro)plain, 0, &m, &e));
+    unsigned kinds = 0;
+    for (uint32_t id = 0; id < d.materials; id++) {
+        EXPECT(GROTTO_OK, grotto_intro_material(intro, id, &m, &e));
+        kinds |= 1u << m.kind;
+        if (m.kind == GROTTO_MATERIAL_TERRAIN &&
+            (m.terrain.altitude >= d.resources || m.terrain.steep >= d.resources ||
+             m.cave.layers != GROTTO_NONE || m.water.ripples != GROTTO_NONE)) {
+            fail("a terrain names its gradients; the other members are empty", __LINE__, 0,
+                 NULL);
+        }
+        if (m.kind == GROTTO_MATERIAL_WATER && m.water.reflection != GROTTO_REFLECTION_CAPTURE) {
+            fail("the pond reflects the captured scene", __LINE__, 0, NULL);
+        }
+    }
+    if (kinds != (1u << GROTTO_MATERIAL_TRIPLANAR | 1u << GROTTO_MATERIAL_TERRAIN |
+                  1u << GROTTO_MATERIAL_WATER)) {
+        fail("the scene has a surface, a terrain and water", __LINE__, (grotto_status)kinds,
+             NULL);
+    }
+
+    /* Frames: made for an intro, filled only by it. */
+    frame = 99;
+    EXPECT(GROTTO_ERR_NULL, grotto_frame_new(intro, NULL, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_frame_new(0, &frame, &e));
+    if (frame != 0) {
+        fail("a failed grotto_frame_new sets its handle to 0", __LINE__, 0, NULL);
+    }
+    EXPECT(GROTTO_ERR_HANDLE, grotto_frame_new((grotto_intro)q, &frame, &e));
+    EXPECT(GROTTO_OK, grotto_frame_new(intro, &frame, &e));
+    EXPECT(GROTTO_OK, grotto_frame_new(other, &frame2, &e));
+    EXPECT(GROTTO_OK, grotto_frame_describe(frame, &f, &e));
+    if (f.time != 0.0f || f.scene != 0 || f.objects != 3) {
+        fail("a new frame holds t = 0", __LINE__, (grotto_status)f.scene, NULL);
+    }
+    EXPECT(GROTTO_ERR_MISMATCH, grotto_intro_frame(other, 1.0f, frame, &e));
+    EXPECT(GROTTO_ERR_MISMATCH, grotto_intro_frame(intro, 1.0f, frame2, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_intro_frame((grotto_intro)frame, 1.0f, frame, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_intro_frame(intro, 1.0f, (grotto_frame)intro, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_frame_describe((grotto_frame)intro, &f, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_outputs_free((grotto_outputs)frame, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_program_free((grotto_program)intro, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_intro_free((grotto_intro)frame, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_frame_free((grotto_frame)intro, &e));
+    EXPECT(GROTTO_ERR_NULL, grotto_frame_describe(frame, NULL, &e));
+
+    /* Times: NaN is refused and changes nothing; the infinities clamp; -0 is the start. */
+    EXPECT(GROTTO_OK, grotto_intro_frame(intro, 1.5f, frame, &e));
+    EXPECT(GROTTO_OK, grotto_frame_describe(frame, &f, &e));
+    EXPECT(GROTTO_ERR_ARGUMENT, grotto_intro_frame(intro, NAN, frame, &e));
+    EXPECT(GROTTO_ERR_ARGUMENT, grotto_intro_frame(intro, -NAN, frame, &e));
+    EXPECT(GROTTO_OK, grotto_frame_describe(frame, &g, &e));
+    if (!same_desc(&f, &g) || f.glyphs == 0) {
+        fail("a NaN time leaves the frame as it was", __LINE__, 0, NULL);
+    }
+    EXPECT(GROTTO_OK, grotto_intro_frame(intro, INFINITY, frame, &e));
+    EXPECT(GROTTO_OK, grotto_frame_describe(frame, &f, &e));
+    if (f.time != d.duration || !f.ended || f.scene != 1) {
+        fail("+inf is the held end", __LINE__, (grotto_status)f.ended, NULL);
+    }
+    EXPECT(GROTTO_OK, grotto_intro_frame(intro, 1e30f, frame, &e));
+    EXPECT(GROTTO_OK, grotto_frame_describe(frame, &g, &e));
+    if (!same_desc(&f, &g)) {
+        fail("any time past the end is the end", __LINE__, 0, NULL);
+    }
+    EXPECT(GROTTO_OK, grotto_intro_frame(intro, -INFINITY, frame, &e));
+    EXPECT(GROTTO_OK, grotto_frame_describe(frame, &f, &e));
+    EXPECT(GROTTO_OK, grotto_intro_frame(intro, -0.0f, frame, &e));
+    EXPECT(GROTTO_OK, grotto_frame_describe(frame, &g, &e));
+    if (f.time != 0.0f || signbit(f.time) || f.ended || !same_desc(&f, &g)) {
+        fail("-inf and -0 are the start", __LINE__, 0, NULL);
+    }
+    /* Any other bits: a NaN refused, anything else played. */
+    for (int i = 0; i < 2000; i++) {
+        uint32_t b = (uint32_t)next();
+        float t;
+        memcpy(&t, &b, sizeof t);
+        EXPECT(isnan(t) ? GROTTO_ERR_ARGUMENT : GROTTO_OK, grotto_intro_frame(intro, t, frame,
+                                                                              &e));
+    }
+    /* The answer depends on the time alone: the same bits after other times. */
+    EXPECT(GROTTO_OK, grotto_intro_frame(intro, 1.5f, frame, &e));
+    EXPECT(GROTTO_OK, grotto_frame_describe(frame, &f, &e));
+    EXPECT(GROTTO_OK, grotto_intro_frame(intro, 5.0f, frame, &e));
+    EXPECT(GROTTO_OK, grotto_intro_frame(other, 1.5f, frame2, &e));
+    EXPECT(GROTTO_OK, grotto_frame_describe(frame2, &g, &e));
+    EXPECT(GROTTO_OK, grotto_intro_frame(intro, 1.5f, frame, &e));
+    if (!same_desc(&f, &g) || f.glyphs == 0) {
+        fail("two intros of the same outputs agree at the same time", __LINE__, 0, NULL);
+    }
+
+    /* Lists: size queries, small buffers left alone, misaligned buffers, NULLs. */
+    EXPECT(GROTTO_OK, grotto_frame_describe(frame, &f, &e));
+    read_frame(frame, &g);
+    grotto_glyph glyphs[8];
+    memset(glyphs, 0x5a, sizeof glyphs);
+    if (f.glyphs == 0 || f.glyphs > 8) {
+        fail("the caption shows 1 to 8 glyphs at 1.5 s", __LINE__, (grotto_status)f.glyphs, NULL);
+    } else {
+        EXPECT(GROTTO_ERR_BUFFER, grotto_frame_glyphs(frame, glyphs, f.glyphs - 1, &got, &e));
+        for (size_t i = 0; i < sizeof glyphs; i++) {
+            if (((const unsigned char *)glyphs)[i] != 0x5a) {
+                fail("a buffer too small is left alone", __LINE__, (grotto_status)i, NULL);
+                break;
+            }
+        }
+        if (got != f.glyphs) {
+            fail("the size needed is stored", __LINE__, (grotto_status)got, NULL);
+        }
+    }
+    EXPECT(GROTTO_ERR_NULL, grotto_frame_glyphs(frame, NULL, 0, NULL, &e));
+    EXPECT(GROTTO_ERR_NULL, grotto_frame_glyphs(frame, NULL, 8, &got, &e));
+    EXPECT(GROTTO_ERR_NULL, grotto_frame_objects(frame, NULL, 1, NULL, &e));
+    EXPECT_NO_REPORT(GROTTO_OK, grotto_frame_glyphs(frame, glyphs, 8, NULL, NULL));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_frame_objects(0, NULL, 0, &got, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_frame_particles((grotto_frame)intro, NULL, 0, &got, &e));
+    /* An object list written one byte off its alignment. */
+    unsigned char raw[3 * sizeof(grotto_object) + 1];
+    EXPECT(GROTTO_OK, grotto_frame_objects(frame, (grotto_object *)(void *)(raw + 1), 3, &got,
+                                           &e));
+    grotto_object first;
+    memcpy(&first, raw + 1, sizeof first);
+    if (got != 3 || first.model[15] != 1.0f || first.material >= d.materials) {
+        fail("a misaligned buffer gets the same objects", __LINE__, (grotto_status)got, NULL);
+    }
+
+    /* The projection helper. */
+    float proj[16];
+    EXPECT(GROTTO_ERR_NULL, grotto_frame_projection(frame, 1.0f, NULL, &e));
+    EXPECT(GROTTO_ERR_ARGUMENT, grotto_frame_projection(frame, 0.0f, proj, &e));
+    EXPECT(GROTTO_ERR_ARGUMENT, grotto_frame_projection(frame, -1.0f, proj, &e));
+    EXPECT(GROTTO_ERR_ARGUMENT, grotto_frame_projection(frame, NAN, proj, &e));
+    EXPECT(GROTTO_ERR_ARGUMENT, grotto_frame_projection(frame, INFINITY, proj, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_frame_projection(0, 1.0f, proj, &e));
+    EXPECT(GROTTO_OK, grotto_frame_projection(frame, 2.0f, proj, &e));
+    if (proj[11] != -1.0f || !(proj[5] > 0.0f) || proj[0] * 2.0f != proj[5]) {
+        fail("the projection: -z forward, x scaled by the aspect", __LINE__, 0, NULL);
+    }
+
+    /* Random handles: never live. */
+    for (int i = 0; i < 1000; i++) {
+        uint64_t h = next();
+        if (h != intro && h != other && h != frame && h != frame2) {
+            EXPECT(GROTTO_ERR_HANDLE, grotto_intro_describe(h, &d, &e));
+            EXPECT(GROTTO_ERR_HANDLE, grotto_intro_frame(h, 0.0f, frame, &e));
+            EXPECT(GROTTO_ERR_HANDLE, grotto_frame_glyphs(h, NULL, 0, &got, &e));
+        }
+    }
+
+    /* Freed: twice, and used after. A frame outlives its intro, readable but not fillable. */
+    EXPECT(GROTTO_OK, grotto_intro_free(intro, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_intro_free(intro, &e));
+    EXPECT_NO_REPORT(GROTTO_ERR_HANDLE, grotto_intro_free(intro, NULL));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_intro_describe(intro, &d, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_intro_resource_field(intro, 0, NULL, 0, &got, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_intro_frame(intro, 1.0f, frame, &e));
+    grotto_frame dead_frame;
+    EXPECT(GROTTO_ERR_HANDLE, grotto_frame_new(intro, &dead_frame, &e));
+    EXPECT(GROTTO_OK, grotto_frame_describe(frame, &g, &e));
+    if (!same_desc(&f, &g)) {
+        fail("a frame stays readable after its intro is freed", __LINE__, 0, NULL);
+    }
+    EXPECT(GROTTO_ERR_MISMATCH, grotto_intro_frame(other, 1.0f, frame, &e));
+    EXPECT(GROTTO_OK, grotto_frame_free(frame, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_frame_free(frame, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_frame_describe(frame, &f, &e));
+    EXPECT(GROTTO_ERR_HANDLE, grotto_frame_objects(frame, NULL, 0, &got, &e));
+    EXPECT(GROTTO_OK, grotto_frame_free(frame2, &e));
+    EXPECT(GROTTO_OK, grotto_intro_free(other, &e));
+    EXPECT(GROTTO_OK, grotto_outputs_free(plain, &e));
+    EXPECT(GROTTO_OK, grotto_program_free(p, &e));
+    EXPECT(GROTTO_OK, grotto_program_free(q, &e));
 }
 
 static uint8_t *read_file(const char *path, size_t *len) {
@@ -134,12 +495,14 @@ static uint8_t *read_file(const char *path, size_t *len) {
 }
 
 int main(int argc, char **argv) {
-    if (argc != 2) {
-        fprintf(stderr, "usage: %s PROGRAM.gbc\n", argv[0]);
+    if (argc != 3) {
+        fprintf(stderr, "usage: %s PROGRAM.gbc SCENE.gbc\n", argv[0]);
         return 2;
     }
-    size_t len;
+    size_t len, scene_len;
     uint8_t *bytes = read_file(argv[1], &len);
+    uint8_t *scene = read_file(argv[2], &scene_len);
+    scene_misuse(scene, scene_len, bytes, len);
     grotto_limits limits = small_limits();
     grotto_program p = 0, q = 0;
     grotto_outputs o = 0;
@@ -302,6 +665,26 @@ int main(int argc, char **argv) {
     }
     free(mutated);
 
+    /* The same for the scene program: whatever loads also runs, and whatever runs plays. */
+    mutated = malloc(scene_len);
+    for (size_t i = 0; i < scene_len; i++) {
+        for (int k = 0; k < 3; k++) {
+            memcpy(mutated, scene, scene_len);
+            mutated[i] = k < 2 ? (uint8_t)(scene[i] ^ (1u << (next() % 8))) : (uint8_t)next();
+            load_anything(mutated, scene_len, &limits);
+        }
+    }
+    free(mutated);
+    for (size_t n = 0; n < scene_len; n++) {
+        grotto_error e;
+        grotto_status s = grotto_program_load(scene, n, &limits, &p, &e);
+        checks++;
+        if ((s != GROTTO_ERR_DECODE && s != GROTTO_ERR_INVALID) || !report_ok(s, &e) ||
+            e.offset > n || p != 0) {
+            fail("a truncated scene program is refused", __LINE__, s, &e);
+        }
+    }
+
     /* Random bytes, with and without a valid header. */
     uint8_t random[80];
     for (int i = 0; i < 20000; i++) {
@@ -317,6 +700,8 @@ int main(int argc, char **argv) {
     }
 
     free(bytes);
-    printf("misuse: %lu calls checked, %lu failed\n", checks, failures);
+    free(scene);
+    printf("misuse: %lu calls checked, %lu failed, %lu random intros played\n", checks, failures,
+           played);
     return failures == 0 ? 0 : 1;
 }

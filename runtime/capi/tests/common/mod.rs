@@ -140,6 +140,17 @@ pub fn grotto(args: &[&dyn AsRef<std::ffi::OsStr>]) -> String {
 /// `dir/NAME/program.h` (array `program`), returning both paths.
 pub fn program_and_header(name: &str, dir: &Path) -> (PathBuf, PathBuf) {
     let project = root().join("samples").join(format!("{name}.json"));
+    project_program_and_header(&project, name, dir)
+}
+
+/// The example scene project, `examples/scene.json`, compiled as [`program_and_header`] does.
+pub fn scene_program_and_header(dir: &Path) -> (PathBuf, PathBuf) {
+    project_program_and_header(&crate_dir().join("examples/scene.json"), "scene", dir)
+}
+
+/// Compiles `project` into `dir/NAME.gbc` and writes its `export-c` header
+/// `dir/NAME/program.h` (array `program`), returning both paths.
+pub fn project_program_and_header(project: &Path, name: &str, dir: &Path) -> (PathBuf, PathBuf) {
     let gbc = dir.join(format!("{name}.gbc"));
     grotto(&[&"compile", &project, &"-o", &gbc]);
     let include = dir.join(name);
@@ -151,10 +162,15 @@ pub fn program_and_header(name: &str, dir: &Path) -> (PathBuf, PathBuf) {
 
 /// Builds the example intro against `lib` with the program header `header`.
 pub fn build_intro(header: &Path, lib: &Path, exe: &Path) {
+    build_example("intro.c", header, lib, exe);
+}
+
+/// Builds `examples/SOURCE` against `lib` with the program header `header`.
+pub fn build_example(source: &str, header: &Path, lib: &Path, exe: &Path) {
     check(
         cc().arg("-I")
             .arg(header.parent().unwrap())
-            .arg(crate_dir().join("examples/intro.c"))
+            .arg(crate_dir().join("examples").join(source))
             .arg(lib)
             .args(SYSTEM_LIBS)
             .arg("-o")
