@@ -30,9 +30,10 @@
 //! using one left out is refused with `GROTTO_ERR_NOT_COMPILED`, naming it by opcode (and by
 //! name with the `meta` feature).
 
-// `types.rs` and `scene_types.rs` hold the C types, `ffi/` the exported functions (the only
-// `unsafe` code), `state.rs` and `intro.rs` the safe core behind them.
+// `types.rs`, `scene_types.rs` and `frame_types.rs` hold the C types, `ffi/` the exported
+// functions (the only `unsafe` code), `state.rs` and `intro.rs` the safe core behind them.
 mod ffi;
+mod frame_types;
 mod handles;
 mod intro;
 mod scene_types;
@@ -40,5 +41,6 @@ mod state;
 mod types;
 
 pub use ffi::*;
+pub use frame_types::*;
 pub use scene_types::*;
 pub use types::*;

@@ -17,15 +17,20 @@ mod types;
 #[allow(dead_code, reason = "only the layouts and constants are checked")]
 mod scene_types;
 
+#[path = "../src/frame_types.rs"]
+#[allow(dead_code, reason = "only the layouts and constants are checked")]
+mod frame_types;
+
 use std::collections::BTreeMap;
 use std::process::Command;
 
 use common::*;
+use frame_types::*;
 use scene_types::*;
 use types::*;
 
 /// The files that define the C types: the content API's, then the scene half's.
-const TYPE_FILES: [&str; 2] = ["src/types.rs", "src/scene_types.rs"];
+const TYPE_FILES: [&str; 3] = ["src/types.rs", "src/scene_types.rs", "src/frame_types.rs"];
 
 /// The files that define the exported functions.
 const FUNCTION_FILES: [&str; 2] = ["src/ffi/mod.rs", "src/ffi/scene.rs"];

@@ -6,6 +6,7 @@
 use grotto_runtime::scene::Frame;
 
 use super::{Source, copy_function, copy_items, finish, put};
+use crate::frame_types::*;
 use crate::intro;
 use crate::scene_types::*;
 use crate::state::{Array, Failure};
