@@ -9,7 +9,8 @@
 
 use grotto_runtime::scene::font::GlyphQuad;
 use grotto_runtime::scene::{
-    Blend, DrawObject, Facing, Frame, MovingMesh, Particle, ParticleBatch, TextureUpdate, Vertex,
+    Blend, CameraDesc, Capture, DrawObject, Facing, Fog, Frame, Light, MovingMesh, Particle,
+    ParticleBatch, TextureUpdate, Vertex, View,
 };
 
 use crate::scene_types::{GROTTO_NONE, id};
@@ -84,41 +85,92 @@ pub struct grotto_frame_desc {
     pub glyphs: u32,
 }
 
+// Every conversion below takes its runtime struct apart field by field, with no `..`: a field
+// added to the runtime's frame types stops this crate from compiling until it has a C home
+// (README: "Adding a frame field").
+
 impl From<&Frame> for grotto_frame_desc {
     fn from(f: &Frame) -> Self {
-        let c = &f.camera;
+        let Frame {
+            time,
+            beat,
+            scene,
+            scene_time,
+            camera:
+                CameraDesc {
+                    view:
+                        View {
+                            position,
+                            forward,
+                            up,
+                            fov_y,
+                        },
+                    view_matrix,
+                    near,
+                    far,
+                },
+            sky,
+            background,
+            light:
+                Light {
+                    direction,
+                    colour,
+                    ambient,
+                },
+            fog:
+                Fog {
+                    colour: fog_colour,
+                    density,
+                    falloff,
+                    base,
+                },
+            capture,
+            objects,
+            moving,
+            vertices,
+            batches,
+            particles,
+            updates,
+            glyphs,
+            fade,
+            ended,
+        } = f;
+        let (capture, capture_centre) = match capture {
+            Some(Capture { key, centre }) => (*key, *centre),
+            None => (GROTTO_NONE, [0.0; 3]),
+        };
         grotto_frame_desc {
-            time: f.time,
-            beat: f.beat,
-            scene: f.scene.unwrap_or(GROTTO_NONE),
-            scene_time: f.scene_time,
-            fade: f.fade,
-            ended: u32::from(f.ended),
-            camera_position: c.view.position,
-            camera_forward: c.view.forward,
-            camera_up: c.view.up,
-            fov_y: c.view.fov_y,
-            z_near: c.near,
-            z_far: c.far,
-            view_matrix: c.view_matrix,
-            sky: id(f.sky),
-            background: f.background,
-            light_direction: f.light.direction,
-            light_colour: f.light.colour,
-            ambient_colour: f.light.ambient,
-            fog_colour: f.fog.colour,
-            fog_density: f.fog.density,
-            fog_falloff: f.fog.falloff,
-            fog_base: f.fog.base,
-            capture: f.capture.map_or(GROTTO_NONE, |c| c.key),
-            capture_centre: f.capture.map_or([0.0; 3], |c| c.centre),
-            objects: count(f.objects.len()),
-            moving_meshes: count(f.moving.len()),
-            vertices: count(f.vertices.len()),
-            particle_batches: count(f.batches.len()),
-            particles: count(f.particles.len()),
-            texture_updates: count(f.updates.len()),
-            glyphs: count(f.glyphs.len()),
+            time: *time,
+            beat: *beat,
+            scene: scene.unwrap_or(GROTTO_NONE),
+            scene_time: *scene_time,
+            fade: *fade,
+            ended: u32::from(*ended),
+            camera_position: *position,
+            camera_forward: *forward,
+            camera_up: *up,
+            fov_y: *fov_y,
+            z_near: *near,
+            z_far: *far,
+            view_matrix: *view_matrix,
+            sky: id(*sky),
+            background: *background,
+            light_direction: *direction,
+            light_colour: *colour,
+            ambient_colour: *ambient,
+            fog_colour: *fog_colour,
+            fog_density: *density,
+            fog_falloff: *falloff,
+            fog_base: *base,
+            capture,
+            capture_centre,
+            objects: count(objects.len()),
+            moving_meshes: count(moving.len()),
+            vertices: count(vertices.len()),
+            particle_batches: count(batches.len()),
+            particles: count(particles.len()),
+            texture_updates: count(updates.len()),
+            glyphs: count(glyphs.len()),
         }
     }
 }
@@ -139,11 +191,17 @@ pub struct grotto_object {
 
 impl From<&DrawObject> for grotto_object {
     fn from(o: &DrawObject) -> Self {
+        let DrawObject {
+            mesh,
+            material,
+            model,
+            phase,
+        } = *o;
         grotto_object {
-            mesh: o.mesh.0,
-            material: o.material.0,
-            model: o.model,
-            phase: o.phase,
+            mesh: mesh.0,
+            material: material.0,
+            model,
+            phase,
         }
     }
 }
@@ -161,11 +219,17 @@ pub struct grotto_moving_mesh {
 
 impl From<&MovingMesh> for grotto_moving_mesh {
     fn from(m: &MovingMesh) -> Self {
+        let MovingMesh {
+            topology,
+            material,
+            first,
+            count,
+        } = *m;
         grotto_moving_mesh {
-            topology: m.topology.0,
-            material: m.material.0,
-            first: m.first,
-            count: m.count,
+            topology: topology.0,
+            material: material.0,
+            first,
+            count,
         }
     }
 }
@@ -181,10 +245,15 @@ pub struct grotto_vertex {
 
 impl From<&Vertex> for grotto_vertex {
     fn from(v: &Vertex) -> Self {
+        let Vertex {
+            position,
+            normal,
+            uv,
+        } = *v;
         grotto_vertex {
-            position: v.position,
-            normal: v.normal,
-            uv: v.uv,
+            position,
+            normal,
+            uv,
         }
     }
 }
@@ -205,18 +274,25 @@ pub struct grotto_particle_batch {
 
 impl From<&ParticleBatch> for grotto_particle_batch {
     fn from(b: &ParticleBatch) -> Self {
+        let ParticleBatch {
+            texture,
+            facing,
+            blend,
+            first,
+            count,
+        } = *b;
         grotto_particle_batch {
-            texture: id(b.texture),
-            facing: match b.facing {
+            texture: id(texture),
+            facing: match facing {
                 Facing::Camera => GROTTO_FACING_CAMERA,
                 Facing::Fixed => GROTTO_FACING_FIXED,
             },
-            blend: match b.blend {
+            blend: match blend {
                 Blend::Alpha => GROTTO_BLEND_ALPHA,
                 Blend::Additive => GROTTO_BLEND_ADDITIVE,
             },
-            first: b.first,
-            count: b.count,
+            first,
+            count,
         }
     }
 }
@@ -239,12 +315,19 @@ pub struct grotto_particle {
 
 impl From<&Particle> for grotto_particle {
     fn from(p: &Particle) -> Self {
+        let Particle {
+            position,
+            size,
+            colour,
+            normal,
+            angle,
+        } = *p;
         grotto_particle {
-            position: p.position,
-            size: p.size,
-            colour: p.colour,
-            normal: p.normal,
-            angle: p.angle,
+            position,
+            size,
+            colour,
+            normal,
+            angle,
         }
     }
 }
@@ -262,10 +345,11 @@ pub struct grotto_texture_update {
 
 impl From<&TextureUpdate> for grotto_texture_update {
     fn from(u: &TextureUpdate) -> Self {
+        let TextureUpdate { resource, version } = *u;
         grotto_texture_update {
-            resource: u.resource.0,
+            resource: resource.0,
             reserved: 0,
-            version: u.version,
+            version,
         }
     }
 }
@@ -288,13 +372,21 @@ pub struct grotto_glyph {
 
 impl From<&GlyphQuad> for grotto_glyph {
     fn from(g: &GlyphQuad) -> Self {
+        let GlyphQuad {
+            anchor,
+            min,
+            max,
+            uv_min,
+            uv_max,
+            colour,
+        } = *g;
         grotto_glyph {
-            anchor: g.anchor,
-            min: g.min,
-            max: g.max,
-            uv_min: g.uv_min,
-            uv_max: g.uv_max,
-            colour: g.colour,
+            anchor,
+            min,
+            max,
+            uv_min,
+            uv_max,
+            colour,
         }
     }
 }

@@ -221,69 +221,112 @@ impl Default for grotto_water {
     }
 }
 
+// The conversions take the runtime's structs apart with no `..`, so a field added to one of them
+// is a compile error here until the C struct has it (as in `frame_types.rs`).
+
 impl From<&SurfaceDesc> for grotto_surface {
     fn from(s: &SurfaceDesc) -> Self {
+        let SurfaceDesc {
+            albedo,
+            normal,
+            colour,
+            scale,
+            bump,
+            specular,
+            sharpness,
+        } = *s;
         grotto_surface {
-            albedo: id(s.albedo),
-            normal: id(s.normal),
-            colour: s.colour,
-            scale: s.scale,
-            bump: s.bump,
-            specular: s.specular,
-            sharpness: s.sharpness,
+            albedo: id(albedo),
+            normal: id(normal),
+            colour,
+            scale,
+            bump,
+            specular,
+            sharpness,
         }
     }
 }
 
 impl From<&CaveDesc> for grotto_cave {
     fn from(c: &CaveDesc) -> Self {
+        let CaveDesc {
+            ceiling,
+            floor,
+            wall,
+            layers,
+            layers_strength,
+            layers_scale,
+            caustics,
+            caustics_strength,
+            caustics_scale,
+            moisture,
+            moisture_strength,
+            flat,
+        } = c;
         grotto_cave {
-            ceiling: (&c.ceiling).into(),
-            floor: (&c.floor).into(),
-            wall: (&c.wall).into(),
-            layers: id(c.layers),
-            layers_strength: c.layers_strength,
-            layers_scale: c.layers_scale,
-            caustics: id(c.caustics),
-            caustics_strength: c.caustics_strength,
-            caustics_scale: c.caustics_scale,
-            moisture: id(c.moisture),
-            moisture_strength: c.moisture_strength,
-            flat: c.flat,
+            ceiling: ceiling.into(),
+            floor: floor.into(),
+            wall: wall.into(),
+            layers: id(*layers),
+            layers_strength: *layers_strength,
+            layers_scale: *layers_scale,
+            caustics: id(*caustics),
+            caustics_strength: *caustics_strength,
+            caustics_scale: *caustics_scale,
+            moisture: id(*moisture),
+            moisture_strength: *moisture_strength,
+            flat: *flat,
         }
     }
 }
 
 impl From<&TerrainDesc> for grotto_terrain {
     fn from(t: &TerrainDesc) -> Self {
+        let TerrainDesc {
+            altitude,
+            steep,
+            low,
+            high,
+            steep_from,
+            steep_to,
+            detail,
+        } = t;
         grotto_terrain {
-            altitude: t.altitude.0,
-            steep: t.steep.0,
-            low: t.low,
-            high: t.high,
-            steep_from: t.steep_from,
-            steep_to: t.steep_to,
-            has_detail: u32::from(t.detail.is_some()),
-            detail: t.detail.as_ref().map(Into::into).unwrap_or_default(),
+            altitude: altitude.0,
+            steep: steep.0,
+            low: *low,
+            high: *high,
+            steep_from: *steep_from,
+            steep_to: *steep_to,
+            has_detail: u32::from(detail.is_some()),
+            detail: detail.as_ref().map(Into::into).unwrap_or_default(),
         }
     }
 }
 
 impl From<&WaterDesc> for grotto_water {
     fn from(w: &WaterDesc) -> Self {
-        let (reflection, reflection_cube) = match w.reflection {
+        let WaterDesc {
+            ripples,
+            reflection,
+            colour,
+            reflectivity,
+            ripple_scale,
+            ripple_strength,
+        } = *w;
+        let (reflection, reflection_cube) = match reflection {
             Reflection::Sky => (GROTTO_REFLECTION_SKY, GROTTO_NONE),
             Reflection::Cube(cube) => (GROTTO_REFLECTION_CUBE, cube.0),
             Reflection::Capture => (GROTTO_REFLECTION_CAPTURE, GROTTO_NONE),
         };
         grotto_water {
-            ripples: id(w.ripples),
+            ripples: id(ripples),
             reflection,
             reflection_cube,
-            colour: w.colour,
-            reflectivity: w.reflectivity,
-            ripple_scale: w.ripple_scale,
-            ripple_strength: w.ripple_strength,
+            colour,
+            reflectivity,
+            ripple_scale,
+            ripple_strength,
         }
     }
 }
