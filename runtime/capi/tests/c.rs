@@ -1,8 +1,8 @@
 //! The C interface from C: the example intro gives `grotto run`'s pixels bit for bit, the scene
 //! example gives `grotto frame`'s frames bit for bit, the misuse program survives everything C
-//! can do wrong (under AddressSanitizer where `cc` has it), and a library built with only the
-//! rock sample's operators runs rock and refuses cave. All of them link the one static library
-//! built once per test process.
+//! can do wrong, from one thread and from several (under AddressSanitizer where `cc` has it),
+//! and a library built with only the rock sample's operators runs rock and refuses cave. All of
+//! them link the one static library built once per test process.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stderr)] // reason: tests
 
@@ -93,6 +93,14 @@ fn misuse_from_c_returns_errors_and_never_crashes() {
     // Hundreds of direct checks, every prefix and mutation of both programs, 2,000 random
     // times, 20,000 random inputs.
     assert!(checked > 25_000, "{report}");
+    // Four C threads played frames (their count is fixed by misuse.c's loops; at least one
+    // round each).
+    let threaded: u64 = report
+        .split(", ")
+        .find_map(|part| part.strip_suffix(" frames played on threads"))
+        .and_then(|n| n.parse().ok())
+        .unwrap();
+    assert!(threaded >= 4 * 24, "{report}");
     // Most mutations of the scene program still load, run and play.
     let played: u64 = report
         .trim()

@@ -7,14 +7,17 @@
  * an error), fill the error report consistently, and never crash; the process exits 0 only if
  * all did.
  */
+#define _POSIX_C_SOURCE 200809L /* pthreads under -std=c99 */
+
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "grotto.h"
 
-static unsigned long checks, failures, played;
+static unsigned long checks, failures, played, threaded;
 
 static void fail(const char *what, int line, grotto_status got, const grotto_error *e) {
     failures++;
@@ -482,6 +485,226 @@ static void scene_misuse(const uint8_t *scene, size_t scene_len, const uint8_t *
     EXPECT(GROTTO_OK, grotto_program_free(q, &e));
 }
 
+/* --- Several C threads at once. ------------------------------------------------------------ */
+
+#define THREAD_TIMES 24
+#define THREAD_ROUNDS 6
+#define MAX_OBJECTS 8
+#define MAX_GLYPHS 64
+
+/* What a frame shows: its description and the lists a renderer reads every frame. */
+typedef struct snapshot {
+    grotto_frame_desc desc;
+    grotto_object objects[MAX_OBJECTS];
+    grotto_glyph glyphs[MAX_GLYPHS];
+} snapshot;
+
+/* Fills `frame` from `intro` at `t` and takes its snapshot (zeroed first, so two snapshots of
+ * the same frame have the same bytes). Returns the fill's status, or -1 if a read failed. */
+static grotto_status take(grotto_intro intro, grotto_frame frame, float t, snapshot *s) {
+    grotto_error e;
+    size_t n;
+    memset(s, 0, sizeof *s);
+    grotto_status status = grotto_intro_frame(intro, t, frame, &e);
+    if (status != GROTTO_OK) {
+        return report_ok(status, &e) ? status : -1;
+    }
+    if (grotto_frame_describe(frame, &s->desc, &e) != GROTTO_OK ||
+        grotto_frame_objects(frame, s->objects, MAX_OBJECTS, &n, &e) != GROTTO_OK ||
+        grotto_frame_glyphs(frame, s->glyphs, MAX_GLYPHS, &n, &e) != GROTTO_OK) {
+        return -1;
+    }
+    return GROTTO_OK;
+}
+
+/* One C thread playing an intro with its own frame, at the times of `want` in a scrambled
+ * order, round after round; every frame must be the one played alone beforehand. */
+typedef struct player {
+    grotto_intro intro;
+    const snapshot *want; /* THREAD_TIMES of them */
+    const float *times;
+    int vanishes; /* the intro is freed while it plays: GROTTO_ERR_HANDLE from then on */
+    pthread_mutex_t *lock;
+    pthread_cond_t *played; /* signalled once a vanishing player's first round is done */
+    int *first_round_done;
+    unsigned long calls, wrong, refused;
+} player;
+
+/* Tells the main thread a vanishing player has played a round (or given up). */
+static void first_round_done(player *p) {
+    if (p->vanishes) {
+        pthread_mutex_lock(p->lock);
+        *p->first_round_done = 1;
+        pthread_cond_signal(p->played);
+        pthread_mutex_unlock(p->lock);
+    }
+}
+
+static void *play_thread(void *arg) {
+    player *p = arg;
+    grotto_error e;
+    grotto_frame frame = 0;
+    if (grotto_frame_new(p->intro, &frame, &e) != GROTTO_OK) {
+        p->wrong++;
+        first_round_done(p);
+        return NULL;
+    }
+    snapshot got;
+    int gone = 0;
+    /* A vanishing intro is played until the free is seen (bounded, in case it never is). */
+    for (unsigned round = 0; !gone && (round < THREAD_ROUNDS || (p->vanishes && round < 100000));
+         round++) {
+        for (unsigned i = 0; i < THREAD_TIMES && !gone; i++) {
+            unsigned k = (i * 7 + round * 5) % THREAD_TIMES;
+            grotto_status s = take(p->intro, frame, p->times[k], &got);
+            p->calls++;
+            if (s == GROTTO_ERR_HANDLE && p->vanishes) {
+                gone = 1;
+                p->refused++;
+            } else if (s != GROTTO_OK || memcmp(&got, &p->want[k], sizeof got) != 0) {
+                p->wrong++;
+            }
+        }
+        if (round == 0) {
+            first_round_done(p);
+        }
+    }
+    if (p->vanishes && !gone) {
+        p->wrong++;
+    }
+    /* The frame outlives its intro: still readable, freed once. */
+    grotto_frame_desc d;
+    if (grotto_frame_describe(frame, &d, &e) != GROTTO_OK ||
+        grotto_frame_free(frame, &e) != GROTTO_OK) {
+        p->wrong++;
+    }
+    return NULL;
+}
+
+/* Makes and frees frames of an intro and reads its tables, over and over, beside the players. */
+typedef struct churner {
+    grotto_intro intro;
+    unsigned long calls, wrong;
+} churner;
+
+static void *churn_thread(void *arg) {
+    churner *c = arg;
+    for (int i = 0; i < 300; i++) {
+        grotto_error e;
+        grotto_frame frame;
+        grotto_intro_desc d;
+        grotto_output_info info;
+        grotto_material m;
+        c->calls += 4;
+        if (grotto_frame_new(c->intro, &frame, &e) != GROTTO_OK ||
+            grotto_intro_describe(c->intro, &d, &e) != GROTTO_OK ||
+            grotto_intro_resource_info(c->intro, (uint32_t)i % d.resources, &info, &e) !=
+                GROTTO_OK ||
+            grotto_intro_material(c->intro, (uint32_t)i % d.materials, &m, &e) != GROTTO_OK) {
+            c->wrong++;
+            continue;
+        }
+        c->calls += 2;
+        if (grotto_frame_free(frame, &e) != GROTTO_OK ||
+            grotto_frame_free(frame, &e) != GROTTO_ERR_HANDLE) {
+            c->wrong++;
+        }
+    }
+    return NULL;
+}
+
+/* Several C threads at once: two players sharing an intro, one on a second intro of the same
+ * outputs, one whose intro is freed under it, and one making and freeing frames; every frame
+ * must have the bits it has when played alone, and every call a status it may have. */
+static void threads(const uint8_t *scene, size_t scene_len) {
+    grotto_program p = 0;
+    grotto_outputs o = 0;
+    grotto_intro shared = 0, second = 0, doomed = 0;
+    EXPECT(GROTTO_OK, grotto_program_load(scene, scene_len, NULL, &p, &e));
+    EXPECT(GROTTO_OK, grotto_program_run(p, 2, &o, &e));
+    EXPECT(GROTTO_OK, grotto_intro_new(o, &shared, &e));
+    EXPECT(GROTTO_OK, grotto_intro_new(o, &second, &e));
+    EXPECT(GROTTO_OK, grotto_intro_new(o, &doomed, &e));
+    grotto_intro_desc d;
+    EXPECT(GROTTO_OK, grotto_intro_describe(shared, &d, &e));
+
+    /* The frames played alone, one thread, in order. */
+    static float times[THREAD_TIMES];
+    static snapshot want[THREAD_TIMES];
+    grotto_frame alone;
+    EXPECT(GROTTO_OK, grotto_frame_new(shared, &alone, &e));
+    unsigned glyphs = 0;
+    for (unsigned k = 0; k < THREAD_TIMES; k++) {
+        times[k] = d.duration * (float)k / (float)(THREAD_TIMES - 2); /* the last is past the end */
+        checks++;
+        if (take(shared, alone, times[k], &want[k]) != GROTTO_OK ||
+            want[k].desc.objects > MAX_OBJECTS || want[k].desc.glyphs > MAX_GLYPHS) {
+            fail("a frame played alone", __LINE__, 0, NULL);
+        }
+        glyphs += want[k].desc.glyphs;
+    }
+    EXPECT(GROTTO_OK, grotto_frame_free(alone, &e));
+    if (glyphs == 0 || !want[THREAD_TIMES - 1].desc.ended) {
+        fail("the times cross the caption and the end", __LINE__, (grotto_status)glyphs, NULL);
+    }
+
+    pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
+    pthread_cond_t played = PTHREAD_COND_INITIALIZER;
+    int first_round_done = 0;
+    player players[4];
+    const grotto_intro intros[4] = {shared, shared, second, doomed};
+    for (int i = 0; i < 4; i++) {
+        memset(&players[i], 0, sizeof players[i]);
+        players[i].intro = intros[i];
+        players[i].want = want;
+        players[i].times = times;
+        players[i].vanishes = intros[i] == doomed;
+        players[i].lock = &lock;
+        players[i].played = &played;
+        players[i].first_round_done = &first_round_done;
+    }
+    churner churn = {shared, 0, 0};
+    pthread_t ids[5];
+    int started = 0;
+    for (int i = 0; i < 4; i++) {
+        started += pthread_create(&ids[i], NULL, play_thread, &players[i]) == 0;
+    }
+    started += pthread_create(&ids[4], NULL, churn_thread, &churn) == 0;
+    if (started != 5) {
+        /* Nothing to join safely: report and give up on the process. */
+        fprintf(stderr, "misuse.c: could not start the threads\n");
+        exit(1);
+    }
+    /* Free the doomed intro while its player plays it. */
+    pthread_mutex_lock(&lock);
+    while (!first_round_done) {
+        pthread_cond_wait(&played, &lock);
+    }
+    pthread_mutex_unlock(&lock);
+    EXPECT(GROTTO_OK, grotto_intro_free(doomed, &e));
+    for (int i = 0; i < 5; i++) {
+        pthread_join(ids[i], NULL);
+    }
+    unsigned long wrong = churn.wrong;
+    checks += churn.calls;
+    for (int i = 0; i < 4; i++) {
+        checks += players[i].calls;
+        wrong += players[i].wrong;
+    }
+    if (wrong != 0) {
+        fail("frames and calls from several threads", __LINE__, (grotto_status)wrong, NULL);
+    }
+    if (players[3].refused != 1 || players[3].calls < THREAD_TIMES) {
+        fail("the freed intro is refused to its player", __LINE__,
+             (grotto_status)players[3].refused, NULL);
+    }
+    threaded = players[0].calls + players[1].calls + players[2].calls + players[3].calls;
+    EXPECT(GROTTO_OK, grotto_intro_free(shared, &e));
+    EXPECT(GROTTO_OK, grotto_intro_free(second, &e));
+    EXPECT(GROTTO_OK, grotto_outputs_free(o, &e));
+    EXPECT(GROTTO_OK, grotto_program_free(p, &e));
+}
+
 static uint8_t *read_file(const char *path, size_t *len) {
     FILE *f = fopen(path, "rb");
     if (!f) {
@@ -503,6 +726,7 @@ int main(int argc, char **argv) {
     uint8_t *bytes = read_file(argv[1], &len);
     uint8_t *scene = read_file(argv[2], &scene_len);
     scene_misuse(scene, scene_len, bytes, len);
+    threads(scene, scene_len);
     grotto_limits limits = small_limits();
     grotto_program p = 0, q = 0;
     grotto_outputs o = 0;
@@ -701,7 +925,8 @@ int main(int argc, char **argv) {
 
     free(bytes);
     free(scene);
-    printf("misuse: %lu calls checked, %lu failed, %lu random intros played\n", checks, failures,
-           played);
+    printf("misuse: %lu calls checked, %lu failed, %lu frames played on threads, %lu random "
+           "intros played\n",
+           checks, failures, threaded, played);
     return failures == 0 ? 0 : 1;
 }
