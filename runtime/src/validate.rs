@@ -40,6 +40,12 @@ pub struct Limits {
     pub max_text_chars: u32,
     /// Longest a scene list or timeline may last, in seconds.
     pub max_seconds: u32,
+    /// Most simulated points (particle slots, spring nodes × substeps, boxes) one objects value
+    /// may hold.
+    pub max_points: u32,
+    /// Most simulated points × steps (120 per second) one scene may cost: the work of the
+    /// coldest seek within it.
+    pub max_sim_steps: u64,
 }
 
 impl Default for Limits {
@@ -60,6 +66,8 @@ impl Default for Limits {
             max_camera_keys: 1024,
             max_text_chars: 4096,
             max_seconds: 3600,
+            max_points: 1 << 20,
+            max_sim_steps: 1 << 32,
         }
     }
 }

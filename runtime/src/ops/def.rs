@@ -201,7 +201,7 @@ pub enum TypeError {
     /// A size computation overflowed.
     Overflow,
     /// A scene part would hold more than a limit allows ([`crate::Limits`]'s `max_objects`,
-    /// `max_camera_keys`, `max_text_chars`, `max_seconds`).
+    /// `max_camera_keys`, `max_text_chars`, `max_seconds`, `max_points`, `max_sim_steps`).
     TooMany {
         what: Counted,
         found: u64,
@@ -217,6 +217,10 @@ pub enum Counted {
     TextChars,
     /// Seconds of a scene list or timeline.
     Seconds,
+    /// Simulated points of an objects value.
+    Points,
+    /// Simulated points × steps of a scene.
+    SimSteps,
 }
 
 /// What an operator's `run` receives.
