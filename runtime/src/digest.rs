@@ -8,6 +8,7 @@ use crate::scene::camera::{Camera, Key};
 use crate::scene::font::GlyphQuad;
 use crate::scene::frame::Frame;
 use crate::scene::parts::{Item, Material, Surface};
+use crate::scene::sim::{Boxes, Collider, Elastic, Emitter};
 
 /// An FNV-1a hasher over bytes.
 #[derive(Clone, Copy, Debug)]
@@ -164,14 +165,20 @@ fn value_into(v: &Value, h: &mut Fnv) {
         Value::Object(o) => {
             h.u64(o.items.len() as u64);
             for item in &o.items {
-                let Item::Placed(p) = item;
-                value_into(&p.mesh, h);
-                value_into(&p.material, h);
-                let pl = &p.placement;
-                h.floats(&pl.position);
-                h.floats(&pl.rotation);
-                h.floats(&[pl.scale, pl.spin]);
-                h.floats(&p.parent);
+                match item {
+                    Item::Placed(p) => {
+                        value_into(&p.mesh, h);
+                        value_into(&p.material, h);
+                        let pl = &p.placement;
+                        h.floats(&pl.position);
+                        h.floats(&pl.rotation);
+                        h.floats(&[pl.scale, pl.spin]);
+                    }
+                    Item::Particles(s) => emitter_into(&s.system, h),
+                    Item::Elastic(s) => elastic_into(&s.system, h),
+                    Item::Boxes(s) => boxes_into(&s.system, h),
+                }
+                h.floats(item.parent());
             }
         }
         Value::Camera(c) => match c {
@@ -223,6 +230,83 @@ fn value_into(v: &Value, h: &mut Fnv) {
             h.floats(&[t.bpm, t.music_start]);
         }
     }
+}
+
+fn collider_into(c: &Option<Collider>, h: &mut Fnv) {
+    match c {
+        Some(c) => {
+            h.bytes(&[1]);
+            value_into(&c.volume, h);
+            h.floats(&[c.threshold, c.bounce]);
+        }
+        None => h.bytes(&[0]),
+    }
+}
+
+fn emitter_into(e: &Emitter, h: &mut Fnv) {
+    h.bytes(&[16, e.respawn as u8, e.facing as u8, e.blend as u8]);
+    h.u32(e.seed);
+    h.u32(e.count);
+    h.floats(&[e.rate, e.lifetime, e.lifetime_spread, e.start]);
+    h.floats(&e.origin);
+    h.floats(&e.extent);
+    optional_into(&e.surface, h);
+    h.floats(&e.velocity);
+    h.floats(&[e.spread, e.gravity, e.drag, e.size[0], e.size[1], e.spin]);
+    h.floats(&e.colour[0]);
+    h.floats(&e.colour[1]);
+    optional_into(&e.texture, h);
+    collider_into(&e.collider, h);
+    optional_into(&e.moisture, h);
+    h.f32(e.wetting);
+}
+
+fn elastic_into(e: &Elastic, h: &mut Fnv) {
+    h.bytes(&[17, e.integrator as u8]);
+    h.u32(e.substeps);
+    let n = &e.network;
+    h.u64(n.rest.len() as u64);
+    for (p, a) in n.rest.iter().zip(&n.anchored) {
+        h.floats(p);
+        h.bytes(&[u8::from(*a)]);
+    }
+    h.u64(n.springs.len() as u64);
+    for s in &n.springs {
+        h.u32(s.a);
+        h.u32(s.b);
+        h.floats(&[s.rest, s.k]);
+    }
+    h.floats(&[n.mass, n.gravity, n.damping]);
+    value_into(&e.mesh, h);
+    value_into(&e.material, h);
+    collider_into(&e.collider, h);
+    match &e.leaves {
+        Some(l) => {
+            h.bytes(&[1]);
+            h.u64(l.nodes.len() as u64);
+            l.nodes.iter().for_each(|n| h.u32(*n));
+            optional_into(&l.texture, h);
+            h.f32(l.size);
+            h.floats(&l.colour);
+            h.u32(l.seed);
+        }
+        None => h.bytes(&[0]),
+    }
+}
+
+fn boxes_into(b: &Boxes, h: &mut Fnv) {
+    h.bytes(&[18]);
+    h.u64(b.rest.len() as u64);
+    for (p, yaw) in &b.rest {
+        h.floats(p);
+        h.f32(*yaw);
+    }
+    h.floats(&[b.size, b.explode_at, b.strength, b.up, b.spin, b.gravity]);
+    h.floats(&b.centre);
+    h.u32(b.seed);
+    value_into(&b.mesh, h);
+    value_into(&b.material, h);
+    collider_into(&b.collider, h);
 }
 
 fn glyph_into(g: &GlyphQuad, h: &mut Fnv) {

@@ -185,7 +185,13 @@ impl ValueType {
                 .checked_mul(Mesh::BYTES_PER_VERTEX)?
                 .checked_add(u64::from(self.max_triangles()).checked_mul(12)?),
             Kind::Material => Some(u64::from(self.count()) * 256),
-            Kind::Object | Kind::Scene => Some((u64::from(self.count()) + 1) * 256),
+            // Objects also count their simulated points (`extra`): the descriptions generators
+            // build (nodes, springs, topology meshes) are that large at most.
+            Kind::Object => Some(
+                (u64::from(self.count()) + 1) * 256
+                    + u64::from(self.extra()) * crate::scene::sim::BYTES_PER_POINT,
+            ),
+            Kind::Scene => Some((u64::from(self.count()) + 1) * 256),
             Kind::Camera => Some((u64::from(self.count()) + 1) * 64),
             Kind::Text => Some(u64::from(self.count()) * 4 + (u64::from(self.extra()) + 1) * 64),
             Kind::Timeline => Some(256),
@@ -194,7 +200,8 @@ impl ValueType {
 
     /// A scene part. Its static type carries what limits bound instead of axes: `count` is a
     /// material's size in units of 256 bytes, a group's objects, a camera path's keys, captions'
-    /// characters, a scene list's scenes; `extra` is the number of captions for text, and the
+    /// characters, a scene list's scenes; `extra` is the number of captions for text, the
+    /// simulated points (particles, spring nodes × substeps, boxes) for objects, and the
     /// total length in centiseconds for scenes and timelines. A part's own bytes follow from
     /// them ([`ValueType::bytes`]); what it keeps of its inputs is accounted by the validator.
     pub const fn part(kind: Kind, count: u32, extra: u32) -> Self {
@@ -463,7 +470,7 @@ impl Value {
             },
             Value::Mesh(m) => ValueType::mesh(m.triangle_count() as u32, m.vertex_count() as u32),
             Value::Material(m) => ValueType::part(Kind::Material, m.units(), 0),
-            Value::Object(o) => ValueType::part(Kind::Object, o.items.len() as u32, 0),
+            Value::Object(o) => ValueType::part(Kind::Object, o.items.len() as u32, o.points()),
             Value::Camera(c) => ValueType::part(Kind::Camera, c.key_count() as u32, 0),
             Value::Text(t) => {
                 ValueType::part(Kind::Text, t.chars() as u32, t.captions.len() as u32)

@@ -39,18 +39,18 @@ fn linear_rgb(c: [f32; 4]) -> [f32; 3] {
     ]
 }
 
-fn linear_rgba(c: [f32; 4]) -> [f32; 4] {
+pub(super) fn linear_rgba(c: [f32; 4]) -> [f32; 4] {
     let [r, g, b] = linear_rgb(c);
     [r, g, b, c[3]]
 }
 
-fn part(kind: Kind, count: u64, extra: u64, work: u64) -> Result<Inferred, TypeError> {
+pub(super) fn part(kind: Kind, count: u64, extra: u64, work: u64) -> Result<Inferred, TypeError> {
     let count = u32::try_from(count).map_err(|_| TypeError::Overflow)?;
     let extra = u32::try_from(extra).map_err(|_| TypeError::Overflow)?;
     Ok(Inferred::new(ValueType::part(kind, count, extra), work))
 }
 
-fn bounded(what: Counted, found: u64, limit: u32) -> Result<(), TypeError> {
+pub(super) fn bounded(what: Counted, found: u64, limit: u32) -> Result<(), TypeError> {
     if found > u64::from(limit) {
         return Err(TypeError::TooMany {
             what,
@@ -63,7 +63,7 @@ fn bounded(what: Counted, found: u64, limit: u32) -> Result<(), TypeError> {
 
 /// Input `i`, if present, must be a field of one of the `allowed` dimension counts (bit `d − 1`)
 /// with at least `channels` channels.
-fn optional_field(
+pub(super) fn optional_field(
     ctx: &InferCtx<'_>,
     i: usize,
     allowed: u8,
@@ -86,15 +86,15 @@ fn optional_field(
     Ok(())
 }
 
-const D1: u8 = 0b001;
-const D2: u8 = 0b010;
-const D3: u8 = 0b100;
+pub(super) const D1: u8 = 0b001;
+pub(super) const D2: u8 = 0b010;
+pub(super) const D3: u8 = 0b100;
 
-fn shared(ctx: &mut OpCtx<'_>, i: usize) -> Option<Shared> {
+pub(super) fn shared(ctx: &mut OpCtx<'_>, i: usize) -> Option<Shared> {
     ctx.inputs.get_mut(i).and_then(Option::take)
 }
 
-fn required(ctx: &mut OpCtx<'_>, i: usize) -> Shared {
+pub(super) fn required(ctx: &mut OpCtx<'_>, i: usize) -> Shared {
     match shared(ctx, i) {
         Some(v) => v,
         None => unreachable!("validation guarantees input {i} is present"),
@@ -248,7 +248,7 @@ pub fn infer_object(_ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
 }
 
 /// `x, y, z, yaw, pitch, roll, scale`.
-fn placement(p: &mut Params<'_>) -> Placement {
+pub(super) fn placement(p: &mut Params<'_>) -> Placement {
     Placement {
         position: [p.f32(), p.f32(), p.f32()],
         rotation: [p.f32(), p.f32(), p.f32()],
@@ -295,7 +295,9 @@ pub fn infer_group(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
     }
     let count = total_count(ctx);
     bounded(Counted::Objects, count, ctx.limits.max_objects)?;
-    part(Kind::Object, count, 0, count.max(1))
+    let points = total_extra(ctx);
+    bounded(Counted::Points, points, ctx.limits.max_points)?;
+    part(Kind::Object, count, points, count.max(1))
 }
 
 /// The items of `objects` values, in input order.
@@ -318,8 +320,14 @@ pub fn run_group(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
 }
 
 pub fn infer_transform(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
-    let count = u64::from(ctx.input(0)?.count());
-    part(Kind::Object, count, 0, count.max(1))
+    let objects = ctx.input(0)?;
+    let count = u64::from(objects.count());
+    part(
+        Kind::Object,
+        count,
+        u64::from(objects.extra()),
+        count.max(1),
+    )
 }
 
 pub fn run_transform(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
@@ -327,8 +335,8 @@ pub fn run_transform(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let m = placement(&mut p).matrix(0.0);
     let mut items = joined_items(ctx)?;
     for item in &mut items {
-        let Item::Placed(placed) = item;
-        placed.parent = math::mul(&m, &placed.parent);
+        let parent = item.parent_mut();
+        *parent = math::mul(&m, parent);
     }
     Ok(Value::Object(Objects { items }))
 }
@@ -442,6 +450,18 @@ fn seconds_bound(cs: u64, limits: &crate::Limits) -> Result<(), TypeError> {
 pub fn infer_scene(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
     let cs = u64::from(centiseconds(ctx.params.first().copied().unwrap_or(0.0)));
     seconds_bound(cs, ctx.limits)?;
+    // The simulation's cost: its points stepped 120 times a second over the whole scene.
+    if let Some(Some(objects)) = ctx.inputs.first() {
+        let steps = (cs * u64::from(crate::scene::sim::STEPS_PER_SECOND)).div_ceil(100) + 1;
+        let work = u64::from(objects.extra()).saturating_mul(steps);
+        if work > ctx.limits.max_sim_steps {
+            return Err(TypeError::TooMany {
+                what: Counted::SimSteps,
+                found: work,
+                limit: ctx.limits.max_sim_steps,
+            });
+        }
+    }
     part(Kind::Scene, 1, cs, 1)
 }
 

@@ -9,12 +9,14 @@ use super::camera::Camera;
 use super::font;
 use super::frame::{
     CameraDesc, Capture, CaveDesc, DrawObject, Frame, MaterialDesc, MaterialId, Reflection,
-    ResourceId, SurfaceDesc, TerrainDesc, WaterDesc,
+    ResourceId, SurfaceDesc, TerrainDesc, TextureUpdate, WaterDesc,
 };
 use super::math::{self, Mat4};
 use super::parts::{
     Caption, Fog, Item, Light, Material, Placement, SceneDef, Shared, Surface, Timeline,
 };
+use super::sim::SimCounts;
+use super::sim::world::World;
 use crate::field::{Kind, Value};
 
 /// Why a program's outputs cannot be played.
@@ -61,6 +63,8 @@ struct SceneRt {
     far: f32,
     objects: Vec<ObjectRt>,
     capture: Option<Capture>,
+    /// Particles, elastic systems and boxes, with their state while the scene is on screen.
+    world: World,
 }
 
 /// A program's scene half, ready to play.
@@ -74,6 +78,11 @@ pub struct Intro {
     music_start: f32,
     duration: f32,
     font: Option<ResourceId>,
+    /// Textures some scene's simulation writes into (the cave's moisture).
+    wet: Vec<ResourceId>,
+    /// The scene whose simulation state is kept.
+    active: Option<usize>,
+    snapshots: bool,
 }
 
 /// Tables under construction: resources and materials deduplicated by identity.
@@ -207,6 +216,12 @@ impl Intro {
             let atlas = font::atlas().ok_or(SceneError::OutOfMemory)?;
             Some(tables.resource(&Arc::new(Value::Field(atlas))))
         };
+        let mut wet: Vec<ResourceId> = scenes
+            .iter()
+            .flat_map(|s| s.world.wet_resources())
+            .collect();
+        wet.sort_unstable();
+        wet.dedup();
         Ok(Intro {
             resources: tables.resources,
             materials: tables.materials,
@@ -216,6 +231,9 @@ impl Intro {
             music_start: timeline.music_start,
             duration: start,
             font,
+            wet,
+            active: None,
+            snapshots: true,
         })
     }
 
@@ -224,8 +242,48 @@ impl Intro {
         &self.resources
     }
 
+    /// The data of resource `id` now: for a texture a simulation writes into (listed in
+    /// [`Frame::updates`]), as the last frame left it; otherwise as the program made it.
     pub fn resource(&self, id: ResourceId) -> Option<&Value> {
+        if let Some(v) = self
+            .active
+            .and_then(|a| self.scenes.get(a))
+            .and_then(|s| s.world.resource(id))
+        {
+            return Some(v);
+        }
         self.resources.get(id.0 as usize).map(|v| &**v)
+    }
+
+    /// What scene `index` simulates: systems, particle slots, spring nodes and springs, boxes.
+    pub fn sim_counts(&self, index: usize) -> Option<SimCounts> {
+        self.scenes.get(index).map(|s| s.world.counts())
+    }
+
+    /// Whether simulation snapshots are kept for seeking (on by default). They make seeking
+    /// backwards faster and never change a frame; turning them off drops those kept.
+    pub fn set_snapshots(&mut self, keep: bool) {
+        self.snapshots = keep;
+        if !keep && let Some(a) = self.active {
+            if let Some(s) = self.scenes.get_mut(a) {
+                s.world.release();
+            }
+            self.active = None;
+        }
+    }
+
+    /// Threads the simulation may step independent systems on (1 by default; with the `std`
+    /// feature). Frames are the same bits at any count.
+    pub fn set_threads(&mut self, threads: usize) {
+        for s in &mut self.scenes {
+            s.world.set_threads(threads);
+        }
+    }
+
+    /// For scene `index`: the step its simulation state is at (if kept) and how many snapshots
+    /// it holds.
+    pub fn sim_status(&self, index: usize) -> Option<(Option<u64>, usize)> {
+        self.scenes.get(index).map(|s| s.world.status())
     }
 
     /// Every material a frame may name, by [`MaterialId`].
@@ -315,6 +373,7 @@ impl Intro {
             frame.scene_time = 0.0;
             frame.fade = 1.0;
             self.captions_into(t, frame);
+            self.unwritten_into(frame);
             return;
         };
         let s = &self.scenes[index];
@@ -346,7 +405,29 @@ impl Intro {
             });
         }
         frame.fade = fade(local, s.duration, s.fade_in, s.fade_out);
+        // Only the scene on screen keeps its simulation state.
+        if self.active != Some(index) {
+            if let Some(previous) = self.active.and_then(|a| self.scenes.get_mut(a)) {
+                previous.world.release();
+            }
+            self.active = Some(index);
+        }
+        let snapshots = self.snapshots;
+        self.scenes[index].world.frame_into(local, snapshots, frame);
         self.captions_into(t, frame);
+        self.unwritten_into(frame);
+    }
+
+    /// Lists the written textures the frame's scene has not listed, as the program made them.
+    fn unwritten_into(&self, frame: &mut Frame) {
+        for id in &self.wet {
+            if !frame.updates.iter().any(|u| u.resource == *id) {
+                frame.updates.push(TextureUpdate {
+                    resource: *id,
+                    version: 0,
+                });
+            }
+        }
     }
 
     fn captions_into(&self, t: f32, frame: &mut Frame) {
@@ -384,9 +465,45 @@ fn fade(local: f32, duration: f32, fade_in: f32, fade_out: f32) -> f32 {
 fn scene_rt(tables: &mut Tables, def: &SceneDef, index: u32, start: f32) -> SceneRt {
     let mut objects = Vec::new();
     let mut capture = None;
+    let mut world = World::new(index, def.duration);
     if let Some(items) = def.objects.as_deref().and_then(Value::objects) {
         for item in &items.items {
-            let Item::Placed(p) = item;
+            let p = match item {
+                Item::Placed(p) => p,
+                Item::Particles(s) => {
+                    let e = &s.system;
+                    let texture = e.texture.as_ref().map(|v| tables.resource(v));
+                    let moisture = e
+                        .moisture
+                        .as_ref()
+                        .map(|v| (tables.resource(v), Arc::clone(v)));
+                    world.add_particles(Arc::clone(e), s.parent, texture, moisture);
+                    continue;
+                }
+                Item::Elastic(s) => {
+                    let e = &s.system;
+                    let Some((material, _, _)) = tables.material(&e.material) else {
+                        continue;
+                    };
+                    let topology = tables.resource(&e.mesh);
+                    let leaves = e
+                        .leaves
+                        .as_ref()
+                        .and_then(|l| l.texture.as_ref())
+                        .map(|v| tables.resource(v));
+                    world.add_elastic(Arc::clone(e), s.parent, topology, material, leaves);
+                    continue;
+                }
+                Item::Boxes(s) => {
+                    let b = &s.system;
+                    let Some((material, speed, _)) = tables.material(&b.material) else {
+                        continue;
+                    };
+                    let mesh = tables.resource(&b.mesh);
+                    world.add_boxes(Arc::clone(b), s.parent, mesh, material, speed);
+                    continue;
+                }
+            };
             if p.mesh.kind() != Kind::Mesh {
                 continue;
             }
@@ -423,6 +540,7 @@ fn scene_rt(tables: &mut Tables, def: &SceneDef, index: u32, start: f32) -> Scen
         far: def.far,
         objects,
         capture,
+        world,
     }
 }
 

@@ -17,6 +17,7 @@
 //! - [`parts`]: the values the scene operators make.
 //! - [`frame`]: the frame description and the resource/material tables it points into.
 //! - [`intro`]: [`Intro`], from outputs to frames.
+//! - [`sim`]: particles, elastic systems, boxes and collisions, stepped inside [`Intro`].
 
 pub mod camera;
 pub mod font;
@@ -24,6 +25,7 @@ pub mod frame;
 pub mod intro;
 pub mod math;
 pub mod parts;
+pub mod sim;
 
 pub use camera::{Camera, Dolly, Key, Orbit, View};
 pub use frame::{

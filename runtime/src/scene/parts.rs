@@ -10,6 +10,7 @@ use alloc::vec::Vec;
 use super::camera::Camera;
 use super::font::Align;
 use super::math::{self, Mat4, Vec3};
+use super::sim::{Boxes, Elastic, Emitter, Simulated};
 use crate::field::Value;
 
 /// A value kept by a scene part.
@@ -204,12 +205,58 @@ pub struct Placed {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Item {
     Placed(Placed),
+    /// A particle system (S3).
+    Particles(Simulated<Emitter>),
+    /// An elastic system drawn as a moving mesh (S4).
+    Elastic(Simulated<Elastic>),
+    /// A heap of rigid boxes, each drawn as an object.
+    Boxes(Simulated<Boxes>),
+}
+
+impl Item {
+    /// The transforms of enclosing `transform` operators (object → world).
+    pub fn parent(&self) -> &Mat4 {
+        match self {
+            Item::Placed(p) => &p.parent,
+            Item::Particles(s) => &s.parent,
+            Item::Elastic(s) => &s.parent,
+            Item::Boxes(s) => &s.parent,
+        }
+    }
+
+    pub fn parent_mut(&mut self) -> &mut Mat4 {
+        match self {
+            Item::Placed(p) => &mut p.parent,
+            Item::Particles(s) => &mut s.parent,
+            Item::Elastic(s) => &mut s.parent,
+            Item::Boxes(s) => &mut s.parent,
+        }
+    }
+
+    /// Simulated points, as an objects value's type counts them (see [`super::sim`]):
+    /// particle slots, spring nodes × substeps, boxes.
+    pub fn points(&self) -> u64 {
+        match self {
+            Item::Placed(_) => 0,
+            Item::Particles(s) => u64::from(s.system.count),
+            Item::Elastic(s) => s.system.points(),
+            Item::Boxes(s) => s.system.rest.len() as u64,
+        }
+    }
 }
 
 /// Things placed in the world (an `object`, a `group` of them, a `transform` of a group).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Objects {
     pub items: Vec<Item>,
+}
+
+impl Objects {
+    /// Simulated points over every item (saturating at `u32::MAX`, the type's figure).
+    pub fn points(&self) -> u32 {
+        let sum: u64 = self.items.iter().map(Item::points).sum();
+        u32::try_from(sum).unwrap_or(u32::MAX)
+    }
 }
 
 /// One caption (S8).
