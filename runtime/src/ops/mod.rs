@@ -20,6 +20,7 @@ mod noise;
 mod perlin;
 mod perlin_rows;
 mod scene;
+mod sim;
 mod sky;
 mod voronoi;
 mod warp;
@@ -316,8 +317,218 @@ const SURFACE_PARAMS: &[ParamDef] = &[
     NORMALS,
 ];
 
+/// Where a simulated system sits in its object space (a cave mesh's `[0, 1)³`), and how it turns.
+const SIM_PLACEMENT: [ParamDef; 6] = [
+    small(meta!("x"), meta!("Position x"), -WORLD, WORLD, 0.5),
+    small(meta!("y"), meta!("Position y"), -WORLD, WORLD, 0.75),
+    small(meta!("z"), meta!("Position z"), -WORLD, WORLD, 0.5),
+    small(meta!("yaw"), meta!("Yaw (degrees)"), -360.0, 360.0, 0.0),
+    small(meta!("pitch"), meta!("Pitch (degrees)"), -360.0, 360.0, 0.0),
+    small(meta!("roll"), meta!("Roll (degrees)"), -360.0, 360.0, 0.0),
+];
+
+/// Collision parameters: the volume's threshold and the loss factor of a bounce.
+const fn threshold_param() -> ParamDef {
+    small(
+        meta!("threshold"),
+        meta!("Collision threshold (as meshed)"),
+        0.0,
+        1.0,
+        0.5,
+    )
+}
+
+const fn bounce_param(default: f32) -> ParamDef {
+    num(
+        meta!("bounce"),
+        meta!("Velocity kept at a bounce (loss factor)"),
+        Codec::Q8,
+        0.0,
+        1.0,
+        default,
+    )
+}
+
+/// The parameters of every elastic system, after its shape's and before its placement (the
+/// order `ops/sim.rs` reads them in).
+const ELASTIC: [ParamDef; 8] = [
+    small(
+        meta!("mass"),
+        meta!("Mass per node"),
+        1.0 / 4096.0,
+        64.0,
+        1.0 / 1024.0,
+    ),
+    small(
+        meta!("stiffness"),
+        meta!("Spring stiffness k"),
+        0.0,
+        32768.0,
+        8.0,
+    ),
+    small(
+        meta!("damping"),
+        meta!("Damping (per second)"),
+        0.0,
+        64.0,
+        1.0,
+    ),
+    small(
+        meta!("gravity"),
+        meta!("Gravity (units per s², along -y)"),
+        -64.0,
+        64.0,
+        0.5,
+    ),
+    choice(
+        meta!("integrator"),
+        meta!("Integrator"),
+        labels!["Euler", "Runge-Kutta 4"],
+        2,
+        1,
+    ),
+    num(
+        meta!("substeps"),
+        meta!("Substeps per 1/120 s"),
+        Codec::U8,
+        1.0,
+        16.0,
+        1.0,
+    ),
+    threshold_param(),
+    bounce_param(77.0 / 255.0),
+];
+
+/// Elastic systems: the shape's parameters, then [`ELASTIC`], then [`SIM_PLACEMENT`].
+const fn elastic_params<const S: usize, const N: usize>(shape: [ParamDef; S]) -> [ParamDef; N] {
+    let mut out = [ELASTIC[0]; N];
+    let mut i = 0;
+    while i < S {
+        out[i] = shape[i];
+        i += 1;
+    }
+    let mut j = 0;
+    while j < ELASTIC.len() {
+        out[S + j] = ELASTIC[j];
+        j += 1;
+    }
+    let mut k = 0;
+    while k < SIM_PLACEMENT.len() {
+        out[S + ELASTIC.len() + k] = SIM_PLACEMENT[k];
+        k += 1;
+    }
+    out
+}
+
+const CARPET_PARAMS: [ParamDef; 20] = elastic_params([
+    num(
+        meta!("columns"),
+        meta!("Columns (nodes)"),
+        Codec::U8,
+        2.0,
+        64.0,
+        16.0,
+    ),
+    num(
+        meta!("rows"),
+        meta!("Rows (nodes)"),
+        Codec::U8,
+        2.0,
+        64.0,
+        16.0,
+    ),
+    small(meta!("width"), meta!("Width"), 0.0, WORLD, 0.25),
+    small(meta!("height"), meta!("Height"), 0.0, WORLD, 0.25),
+    choice(
+        meta!("anchors"),
+        meta!("Hung by"),
+        labels!["Top edge", "Top corners"],
+        2,
+        0,
+    ),
+    num(
+        meta!("bend"),
+        meta!("Bend stiffness (share of k)"),
+        Codec::Q8,
+        0.0,
+        1.0,
+        128.0 / 255.0,
+    ),
+]);
+
+const LIANA_SHAPE: [ParamDef; 18] = elastic_params([
+    num(
+        meta!("segments"),
+        meta!("Segments"),
+        Codec::U8,
+        1.0,
+        128.0,
+        12.0,
+    ),
+    small(
+        meta!("length"),
+        meta!("Segment length"),
+        0.0,
+        WORLD,
+        1.0 / 64.0,
+    ),
+    small(
+        meta!("radius"),
+        meta!("Stem radius"),
+        0.0,
+        WORLD,
+        1.0 / 256.0,
+    ),
+    num(
+        meta!("leaves"),
+        meta!("Leaves per segment"),
+        Codec::U8,
+        0.0,
+        3.0,
+        1.0,
+    ),
+]);
+
+/// The liana: its shape, the common parameters, then its leaves' looks.
+const LIANA_PARAMS: [ParamDef; 21] = {
+    let mut out = [LIANA_SHAPE[0]; 21];
+    let mut i = 0;
+    while i < LIANA_SHAPE.len() {
+        out[i] = LIANA_SHAPE[i];
+        i += 1;
+    }
+    out[18] = small(
+        meta!("leaf_size"),
+        meta!("Leaf size"),
+        0.0,
+        WORLD,
+        1.0 / 64.0,
+    );
+    out[19] = colour(
+        meta!("leaf_colour"),
+        meta!("Leaf colour"),
+        [110, 160, 70, 255],
+    );
+    out[20] = seed();
+    out
+};
+
+const COBWEB_PARAMS: [ParamDef; 18] = elastic_params([
+    num(meta!("spokes"), meta!("Spokes"), Codec::U8, 3.0, 32.0, 12.0),
+    num(meta!("rings"), meta!("Rings"), Codec::U8, 1.0, 32.0, 6.0),
+    small(meta!("radius"), meta!("Radius"), 0.0, WORLD, 0.0625),
+    num(
+        meta!("tension"),
+        meta!("Tension (rest lengths shortened by)"),
+        Codec::Q8,
+        0.0,
+        0.5,
+        0.1,
+    ),
+]);
+
 /// Every operator, in opcode order. Append only: an opcode is never renumbered or reused.
-pub static OPS: [OpDef; 47] = [
+pub static OPS: [OpDef; 52] = [
     // --- Generators (R1–R3, V1–V3, T4) ---------------------------------------------------------
     OpDef {
         opcode: 0x10,
@@ -1692,5 +1903,245 @@ pub static OPS: [OpDef; 47] = [
         sized: false,
         infer: scene::infer_timeline,
         run: scene::run_timeline,
+    },
+    // --- Simulation (S3-S5) -----------------------------------------------------------------
+    OpDef {
+        opcode: 0x3F,
+        name: meta!("particles"),
+        label: meta!("Particles"),
+        category: Category::Scene,
+        doc: meta!(
+            "Particles born at a rate from a point, a line or a mesh surface, with lifetime, velocity and spread, gravity, drag, size and colour over life; ballistic, or bouncing off a volume and wetting a moisture texture (S3, S5)"
+        ),
+        inputs: &[
+            optional(meta!("volume")),
+            optional(meta!("texture")),
+            optional_pin(meta!("surface"), Kind::Mesh),
+            optional(meta!("moisture")),
+        ],
+        output: OBJECTS,
+        params: &[
+            seed(),
+            num(
+                meta!("count"),
+                meta!("Most alive at once"),
+                Codec::UVar,
+                1.0,
+                1_048_576.0,
+                256.0,
+            ),
+            small(
+                meta!("rate"),
+                meta!("Births per second (0 = all at once)"),
+                0.0,
+                16384.0,
+                64.0,
+            ),
+            small(
+                meta!("lifetime"),
+                meta!("Lifetime (s, 0 = forever)"),
+                0.0,
+                3600.0,
+                2.0,
+            ),
+            num(
+                meta!("lifetime_spread"),
+                meta!("Lifetime spread"),
+                Codec::Q8,
+                0.0,
+                1.0,
+                64.0 / 255.0,
+            ),
+            time(meta!("start"), meta!("First birth (s)"), 3600.0, 0.0),
+            choice(
+                meta!("respawn"),
+                meta!("Expired particles"),
+                labels!["Stay gone", "Respawn"],
+                2,
+                1,
+            ),
+            SIM_PLACEMENT[0],
+            SIM_PLACEMENT[1],
+            SIM_PLACEMENT[2],
+            small(meta!("dx"), meta!("Line to x (offset)"), -WORLD, WORLD, 0.0),
+            small(meta!("dy"), meta!("Line to y (offset)"), -WORLD, WORLD, 0.0),
+            small(meta!("dz"), meta!("Line to z (offset)"), -WORLD, WORLD, 0.0),
+            small(meta!("vx"), meta!("Velocity x"), -64.0, 64.0, 0.0),
+            small(meta!("vy"), meta!("Velocity y"), -64.0, 64.0, 0.0),
+            small(meta!("vz"), meta!("Velocity z"), -64.0, 64.0, 0.0),
+            small(meta!("spread"), meta!("Velocity spread"), 0.0, 64.0, 0.125),
+            small(
+                meta!("gravity"),
+                meta!("Gravity (units per s², along -y)"),
+                -64.0,
+                64.0,
+                0.5,
+            ),
+            small(meta!("drag"), meta!("Drag (per second)"), 0.0, 64.0, 0.0),
+            small(
+                meta!("size"),
+                meta!("Size at birth"),
+                0.0,
+                WORLD,
+                1.0 / 64.0,
+            ),
+            small(
+                meta!("size_end"),
+                meta!("Size at the end"),
+                0.0,
+                WORLD,
+                1.0 / 32.0,
+            ),
+            colour(
+                meta!("colour"),
+                meta!("Colour at birth"),
+                [255, 255, 255, 255],
+            ),
+            colour(
+                meta!("colour_end"),
+                meta!("Colour at the end"),
+                [255, 255, 255, 0],
+            ),
+            small(
+                meta!("spin"),
+                meta!("Spin (turns per second)"),
+                -16.0,
+                16.0,
+                0.0,
+            ),
+            choice(
+                meta!("facing"),
+                meta!("Facing"),
+                labels!["Camera", "Fixed (surface normal)"],
+                2,
+                0,
+            ),
+            choice(
+                meta!("blend"),
+                meta!("Blend"),
+                labels!["Alpha", "Additive"],
+                2,
+                0,
+            ),
+            threshold_param(),
+            bounce_param(128.0 / 255.0),
+            num(
+                meta!("wetting"),
+                meta!("Moisture added per hit"),
+                Codec::Q8,
+                0.0,
+                1.0,
+                13.0 / 255.0,
+            ),
+        ],
+        sized: false,
+        infer: sim::infer_particles,
+        run: sim::run_particles,
+    },
+    OpDef {
+        opcode: 0x40,
+        name: meta!("carpet"),
+        label: meta!("Hanging carpet"),
+        category: Category::Scene,
+        doc: meta!(
+            "A grid of spring nodes hung by its top edge or corners (eq. 3.16, Euler or RK4), colliding with a volume, drawn as a moving mesh (S4, S5)"
+        ),
+        inputs: &[
+            optional(meta!("volume")),
+            pin(meta!("material"), Kind::Material),
+        ],
+        output: OBJECTS,
+        params: &CARPET_PARAMS,
+        sized: false,
+        infer: sim::infer_carpet,
+        run: sim::run_carpet,
+    },
+    OpDef {
+        opcode: 0x41,
+        name: meta!("liana"),
+        label: meta!("Liana"),
+        category: Category::Scene,
+        doc: meta!(
+            "A hanging stem of two joined tetrahedra per segment with leaves at its nodes (fig. 4.4), an elastic system colliding with a volume (S4, S5)"
+        ),
+        inputs: &[
+            optional(meta!("volume")),
+            optional(meta!("leaves")),
+            pin(meta!("material"), Kind::Material),
+        ],
+        output: OBJECTS,
+        params: &LIANA_PARAMS,
+        sized: false,
+        infer: sim::infer_liana,
+        run: sim::run_liana,
+    },
+    OpDef {
+        opcode: 0x42,
+        name: meta!("cobweb"),
+        label: meta!("Cobweb"),
+        category: Category::Scene,
+        doc: meta!(
+            "Spokes and rings of taut springs anchored at the rim, an elastic system drawn as a moving mesh (S4)"
+        ),
+        inputs: &[
+            optional(meta!("volume")),
+            pin(meta!("material"), Kind::Material),
+        ],
+        output: OBJECTS,
+        params: &COBWEB_PARAMS,
+        sized: false,
+        infer: sim::infer_cobweb,
+        run: sim::run_cobweb,
+    },
+    OpDef {
+        opcode: 0x43,
+        name: meta!("boxes"),
+        label: meta!("Heap of boxes"),
+        category: Category::Scene,
+        doc: meta!(
+            "Boxes stacked in a heap until an explosion throws them, spinning, to bounce off a volume (point masses with an orientation)"
+        ),
+        inputs: &[
+            optional(meta!("volume")),
+            pin(meta!("material"), Kind::Material),
+        ],
+        output: OBJECTS,
+        params: &[
+            seed(),
+            num(
+                meta!("count"),
+                meta!("Boxes"),
+                Codec::UVar,
+                1.0,
+                4096.0,
+                20.0,
+            ),
+            small(meta!("size"), meta!("Box size"), 0.0, WORLD, 1.0 / 32.0),
+            small(meta!("x"), meta!("Heap x"), -WORLD, WORLD, 0.5),
+            small(meta!("y"), meta!("Heap floor y"), -WORLD, WORLD, 0.25),
+            small(meta!("z"), meta!("Heap z"), -WORLD, WORLD, 0.5),
+            time(meta!("explode_at"), meta!("Explosion at (s)"), 3600.0, 5.0),
+            small(meta!("strength"), meta!("Blast speed"), 0.0, 64.0, 0.5),
+            small(meta!("up"), meta!("Upward speed"), -64.0, 64.0, 0.5),
+            small(
+                meta!("spin"),
+                meta!("Spin (turns per second)"),
+                0.0,
+                16.0,
+                1.0,
+            ),
+            small(
+                meta!("gravity"),
+                meta!("Gravity (units per s², along -y)"),
+                -64.0,
+                64.0,
+                0.5,
+            ),
+            threshold_param(),
+            bounce_param(102.0 / 255.0),
+        ],
+        sized: false,
+        infer: sim::infer_boxes,
+        run: sim::run_boxes,
     },
 ];

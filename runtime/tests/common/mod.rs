@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use grotto_runtime::{
-    Encoder, Executor, Kind, Limits, OPS, OpDef, Program, ValidatedProgram, Value,
+    Encoder, Executor, Kind, Limits, OPS, OpDef, ParamValue, Program, ValidatedProgram, Value,
 };
 
 /// One golden case: a name, the program, and what it exercises.
@@ -183,6 +183,51 @@ pub fn fixture(
     }
 }
 
+/// Writes operator `name` with the parameters in `set` (by name) and the rest at their defaults.
+pub fn op_set(e: &mut Encoder, name: &str, present: u8, set: &[(&str, ParamValue<'_>)]) {
+    use grotto_runtime::ops::ParamDefault as D;
+    let def = op(name);
+    let stops: Vec<Vec<[f32; 5]>> = def
+        .params
+        .iter()
+        .filter_map(|p| match p.default {
+            D::Stops(s) => Some(
+                s.iter()
+                    .map(|s| s.map(grotto_runtime::codec::unorm8))
+                    .collect(),
+            ),
+            _ => None,
+        })
+        .collect();
+    let mut next_stops = stops.iter();
+    let values: Vec<ParamValue<'_>> = def
+        .params
+        .iter()
+        .map(|p| {
+            let given = set.iter().find(|(n, _)| *n == p.name).map(|(_, v)| *v);
+            let default = match p.default {
+                D::Num(v) => ParamValue::Num(v),
+                D::Rgba(c) => ParamValue::Rgba(c.map(grotto_runtime::codec::unorm8)),
+                D::Stops(_) => ParamValue::Stops(next_stops.next().map_or(&[][..], |s| &s[..])),
+                D::Keys(k) => ParamValue::Keys(k),
+                D::Text(t) => ParamValue::Text(t),
+                D::Kernel {
+                    dims,
+                    taps,
+                    weights,
+                } => ParamValue::Kernel {
+                    dims,
+                    taps,
+                    weights,
+                },
+            };
+            given.unwrap_or(default)
+        })
+        .collect();
+    e.op(def, present, &values)
+        .unwrap_or_else(|err| panic!("{name}: {err}"));
+}
+
 pub fn load(bytes: &[u8]) -> ValidatedProgram {
     Program::load(bytes, &Limits::default()).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -202,9 +247,16 @@ pub fn hash_values(values: &[Value]) -> String {
     };
     for v in values {
         if v.kind().is_scene_part() {
-            // Scene parts: their digest, and for what plays, the frames at a few times.
+            // Scene parts: their digest, and for what plays, the frames at a few times (objects
+            // with simulated systems play in a scene of their own, so the systems are stepped
+            // and their particles and moving vertices reach the hash; objects without any keep
+            // the hash they had before simulation existed).
             eat(&grotto_runtime::digest::value(v).to_le_bytes());
-            if let Ok(mut intro) = grotto_runtime::Intro::new(std::slice::from_ref(v)) {
+            let intro = match v {
+                Value::Object(o) if o.points() > 0 => Some(play_objects(v)),
+                _ => grotto_runtime::Intro::new(std::slice::from_ref(v)).ok(),
+            };
+            if let Some(mut intro) = intro {
                 for t in [0.0, 0.4, 2.5, 7.25, 1e9] {
                     eat(&grotto_runtime::digest::frame(&intro.frame(t)).to_le_bytes());
                 }
@@ -240,6 +292,49 @@ pub fn hash_values(values: &[Value]) -> String {
         }
     }
     format!("{h:016x}")
+}
+
+/// An objects value played in a scene of its own: 8 s, an orbiting camera around the middle of
+/// the unit cube (where a cave's mesh and its systems sit).
+pub fn play_objects(objects: &Value) -> grotto_runtime::Intro {
+    use grotto_runtime::scene::{Camera, Fog, Light, Orbit, SceneDef, Scenes, Timeline};
+    use std::sync::Arc;
+    let scene = SceneDef {
+        objects: Some(Arc::new(objects.clone())),
+        camera: Arc::new(Value::Camera(Camera::Orbit(Orbit {
+            centre: [0.5, 0.5, 0.5],
+            radius: 1.5,
+            height: 0.25,
+            speed: 0.05,
+            phase: 0.0,
+            fov: 40.0,
+        }))),
+        sky: None,
+        duration: 8.0,
+        fade_in: 0.0,
+        fade_out: 0.0,
+        light: Light {
+            direction: [0.0, 1.0, 0.0],
+            colour: [1.0; 3],
+            ambient: [0.2; 3],
+        },
+        fog: Fog {
+            colour: [0.0; 3],
+            density: 0.0,
+            falloff: 0.0,
+            base: 0.0,
+        },
+        far: 64.0,
+    };
+    grotto_runtime::Intro::from_timeline(&Timeline {
+        scenes: Scenes {
+            scenes: vec![scene],
+        },
+        texts: Default::default(),
+        bpm: 0.0,
+        music_start: 0.0,
+    })
+    .unwrap()
 }
 
 pub fn goldens_dir() -> PathBuf {
