@@ -87,7 +87,8 @@ pub fn frame(path: &Path, times: &[f32], threads: usize, json: bool) -> Result<(
     Ok(())
 }
 
-/// A digest of where everything that moves is: particle positions and moving-mesh vertices.
+/// A digest of where everything that moves is: particle positions and moving-mesh vertices
+/// (spring nodes).
 fn positions_checksum(f: &Frame) -> u64 {
     let mut h = Fnv::default();
     for p in &f.particles {
@@ -153,6 +154,13 @@ fn frame_json(intro: &Intro, f: &Frame) -> serde_json::Value {
             "resource": u.resource.0, "version": u.version,
         })).collect::<Vec<_>>(),
         "glyphs": f.glyphs.len(),
+        "simulation": f.scene.and_then(|s| intro.sim_counts(s as usize)).map(|c| serde_json::json!({
+            "systems": c.systems,
+            "particle_slots": c.particles,
+            "spring_nodes": c.nodes,
+            "springs": c.springs,
+            "boxes": c.boxes,
+        })),
         "positions_checksum": format!("{:016x}", positions_checksum(f)),
         "checksum": format!("{:016x}", digest::frame(f)),
     })
