@@ -1,0 +1,69 @@
+// The cave material (S1 cave variant, thesis §4.2.3): ceiling, floor and wall surfaces chosen by
+// the normal, the 1D geological layers along world y, caustics from a 3D texture animated through
+// its third axis, and moisture that darkens the rock and makes it shine. All nine textures are
+// always sampled (dummies where the program has none) and mixed by weights and flags.
+#include "common.wgsl"
+#include "mesh.wgsl"
+#include "surface.wgsl"
+
+struct Cave {
+    ceiling: Surface,
+    floor: Surface,
+    wall: Surface,
+    // x: strength; y: repeats per unit of height; z: 1 with a layers texture; w: `flat`.
+    layers: vec4<f32>,
+    // x: strength; y: repeats per unit; z: 1 with a caustics texture.
+    caustics: vec4<f32>,
+    // x: strength; z: 1 with a moisture volume.
+    moisture: vec4<f32>,
+};
+
+@group(2) @binding(0) var<uniform> cave: Cave;
+@group(2) @binding(1) var ceiling_albedo: texture_2d<f32>;
+@group(2) @binding(2) var ceiling_normal: texture_2d<f32>;
+@group(2) @binding(3) var floor_albedo: texture_2d<f32>;
+@group(2) @binding(4) var floor_normal: texture_2d<f32>;
+@group(2) @binding(5) var wall_albedo: texture_2d<f32>;
+@group(2) @binding(6) var wall_normal: texture_2d<f32>;
+@group(2) @binding(7) var layers_tex: texture_2d<f32>;
+@group(2) @binding(8) var caustics_tex: texture_3d<f32>;
+@group(2) @binding(9) var moisture_tex: texture_3d<f32>;
+
+@fragment
+fn fs_main(in: MeshOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    let n0 = facing_normal(in.normal, front);
+    // Floor where the normal points up past `flat`, ceiling where it points down past it, walls
+    // between; the blend is 0.2 wide around the threshold.
+    let flat_y = cave.layers.w;
+    let floor_w = smoothstep(flat_y - 0.1, flat_y + 0.1, n0.y);
+    let ceiling_w = smoothstep(flat_y - 0.1, flat_y + 0.1, -n0.y);
+    let wall_w = max(1.0 - floor_w - ceiling_w, 0.0);
+
+    let wc = triplanar_weights(n0, cave.ceiling.params.w);
+    let wf = triplanar_weights(n0, cave.floor.params.w);
+    let ww = triplanar_weights(n0, cave.wall.params.w);
+    var albedo = ceiling_w * surface_albedo(cave.ceiling, ceiling_albedo, in.world, wc)
+        + floor_w * surface_albedo(cave.floor, floor_albedo, in.world, wf)
+        + wall_w * surface_albedo(cave.wall, wall_albedo, in.world, ww);
+    let n = safe_normalise(
+        ceiling_w * surface_normal(cave.ceiling, ceiling_normal, in.world, n0, wc)
+        + floor_w * surface_normal(cave.floor, floor_normal, in.world, n0, wf)
+        + wall_w * surface_normal(cave.wall, wall_normal, in.world, n0, ww));
+    let specular = ceiling_w * cave.ceiling.params.z + floor_w * cave.floor.params.z
+        + wall_w * cave.wall.params.z;
+
+    // The layers: a 1D colour along world y, multiplied in by their strength.
+    let layer = textureSample(layers_tex, repeat_sampler, vec2<f32>(in.world.y * cave.layers.y, 0.5)).rgb;
+    albedo = albedo * mix(vec3<f32>(1.0), layer, cave.layers.x * cave.layers.z);
+
+    // Moisture over the cave's own volume (object space): darker, and shinier.
+    let wet = textureSample(moisture_tex, repeat_sampler, in.object).r * cave.moisture.x * cave.moisture.z;
+    albedo = albedo * (1.0 - 0.5 * clamp(wet, 0.0, 1.0));
+
+    var colour = lit(albedo, n, in.world, specular + 2.0 * wet);
+    // Caustics: light from the water, projected along y and moving through the third axis.
+    let c = textureSample(caustics_tex, repeat_sampler,
+        vec3<f32>(in.world.xz * cave.caustics.y, draw.phase.x)).r;
+    colour = colour + albedo * view.sun_colour.rgb * c * cave.caustics.x * cave.caustics.z;
+    return vec4<f32>(fogged(colour, in.world), 1.0);
+}
