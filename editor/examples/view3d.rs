@@ -69,6 +69,10 @@ fn main() -> eframe::Result {
     let (use_ball, use_big, print_stats) = (flag("--ball"), flag("--big"), flag("--stats"));
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
+        wgpu_options: egui_wgpu::WgpuConfiguration {
+            wgpu_setup: grotto_editor::view3d::wgpu_setup(),
+            ..Default::default()
+        },
         viewport: egui::ViewportBuilder::default().with_inner_size([800.0, 600.0]),
         ..Default::default()
     };

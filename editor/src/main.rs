@@ -6,6 +6,11 @@ use grotto_editor::{Document, EditorApp};
 fn main() -> eframe::Result {
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
+        // The device as grotto-render's setup describes it (shared with the player).
+        wgpu_options: egui_wgpu::WgpuConfiguration {
+            wgpu_setup: grotto_editor::view3d::wgpu_setup(),
+            ..Default::default()
+        },
         viewport: egui::ViewportBuilder::default()
             .with_title("Grotto")
             .with_inner_size([1280.0, 800.0]),

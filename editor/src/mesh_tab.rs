@@ -3,8 +3,8 @@
 //!
 //! The 3D view draws with eframe's wgpu device, which the app hands over once it has one
 //! ([`MeshTab::attach`]); without it (a test harness with no renderer) the tab shows the mesh's
-//! statistics only. Values are handed to the viewer only when they change (`Arc` identity), so a
-//! large mesh is uploaded once per evaluation, not per frame.
+//! statistics only. Values are handed to the viewer as they are, only when they change (`Arc`
+//! identity), so a large mesh is uploaded once per evaluation, not per frame, and never copied.
 
 use std::sync::Arc;
 
@@ -73,7 +73,11 @@ impl MeshTab {
             self.error = None;
             if let Some(view) = &mut self.view {
                 match value.map(|v| &**v) {
-                    Some(Value::Mesh(m)) => view.set_mesh(Arc::new(m.clone())),
+                    Some(Value::Mesh(_)) => {
+                        if let Some(v) = value {
+                            view.set_mesh_value(Arc::clone(v));
+                        }
+                    }
                     Some(Value::Field(f)) if f.shape().dims == 2 => {
                         if let Err(e) = view.set_height_map(f) {
                             self.error = Some(e.to_string());
@@ -99,11 +103,8 @@ impl MeshTab {
             .filter(|v| is_picture(v));
         if !same(texture.as_ref(), self.shown_texture.as_ref()) {
             if let Some(view) = &mut self.view {
-                view.set_texture(
-                    texture
-                        .as_deref()
-                        .and_then(grotto_runtime::preview::to_rgba8),
-                );
+                // The field itself: the renderer reads it as the intro would.
+                view.set_texture_value(texture.clone());
             }
             self.shown_texture = texture;
         }

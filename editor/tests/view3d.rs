@@ -24,7 +24,7 @@ struct App {
 
 fn harness(setup: impl FnOnce(&mut View3d)) -> Harness<'static, App> {
     let render_state = egui_kittest::wgpu::create_render_state(
-        egui_kittest::wgpu::default_wgpu_setup(),
+        grotto_editor::view3d::wgpu_setup(),
         egui_wgpu::RendererOptions::PREDICTABLE,
     );
     let mut view = View3d::new(&render_state);

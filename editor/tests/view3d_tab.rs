@@ -17,7 +17,7 @@ fn editor_on(sample: &str) -> Harness<'static, EditorApp> {
         .join(sample);
     let graph = grotto_graph::project::load(&path).unwrap().graph;
     let render_state = egui_kittest::wgpu::create_render_state(
-        egui_kittest::wgpu::default_wgpu_setup(),
+        grotto_editor::view3d::wgpu_setup(),
         egui_wgpu::RendererOptions::PREDICTABLE,
     );
     let mut app = EditorApp::new(Document::new(graph), None);
@@ -106,9 +106,15 @@ fn a_mesh_output_shows_in_the_3d_tab_with_a_texture_of_the_graph() {
         "the texture changes the shading ({changed} pixels)"
     );
     steady(&mut h);
-    h.snapshot_options(
+    // The viewer panel only: the node canvas beside it is the main window snapshot's (ui.rs),
+    // and its stacked nodes are what once made this snapshot allow 400 differing pixels. The
+    // 3D view itself renders the same pixels run after run; the tolerance is for lavapipe on
+    // other CPUs, as in view3d.rs.
+    let panel = image::imageops::crop_imm(&h.render().unwrap(), 886, 32, 386, 738).to_image();
+    egui_kittest::image_snapshot_options(
+        &panel,
         "view3d_tab_terrain",
-        &SnapshotOptions::new().threshold(1.5).max_failed_pixels(400),
+        &SnapshotOptions::new().max_failed_pixels(8),
     );
 }
 

@@ -1,33 +1,22 @@
-//! CPU-side preparation of what the viewer uploads: height maps to grid meshes, the checked and
-//! interleaved vertex buffer, and the edge list of the wireframe. Pure functions, no GPU.
+//! CPU-side meshes for the viewer: height maps as grid meshes (the runtime's own terrain
+//! operator), and two demo meshes for tests and the example. Pure functions, no GPU; checking,
+//! interleaving and the wireframe's edges are `grotto-render`'s.
 
 use grotto_runtime::Field;
 use grotto_runtime::field::Mesh;
 use grotto_runtime::ops::{NormalMode, terrain};
 
-use super::camera::Aabb;
-
 /// Height of a height map's 1.0 in the units of its grid (the grid spans [0, 1) along its
 /// longer side): a map in [0, 1] becomes a relief a quarter as high as it is wide.
 pub const HEIGHT_MAP_SCALE: f32 = 0.25;
 
-/// Why a field cannot be shown as a height map, or a mesh cannot be shown at all.
+/// Why a field cannot be shown as a height map.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum MeshError {
     /// Height maps are 2D fields; this one has `dims` axes.
     NotTwoDimensional { dims: u8 },
     /// Height maps need at least 2 × 2 samples.
     TooSmall { width: u32, height: u32 },
-    /// The index count is not a multiple of 3.
-    IndexCount { indices: usize },
-    /// Index `value` at position `at` is not below the vertex count.
-    IndexOutOfRange {
-        at: usize,
-        value: u32,
-        vertices: usize,
-    },
-    /// A buffer of `bytes` is larger than the device allows (`max` bytes).
-    TooBig { bytes: u64, max: u64 },
     /// The runtime could not build the grid (out of memory).
     Build,
 }
@@ -42,23 +31,6 @@ impl core::fmt::Display for MeshError {
                 write!(
                     f,
                     "a height map needs at least 2 × 2 samples, not {width} × {height}"
-                )
-            }
-            MeshError::IndexCount { indices } => {
-                write!(f, "{indices} indices is not a whole number of triangles")
-            }
-            MeshError::IndexOutOfRange {
-                at,
-                value,
-                vertices,
-            } => write!(
-                f,
-                "index {value} at {at} is out of range ({vertices} vertices)"
-            ),
-            MeshError::TooBig { bytes, max } => {
-                write!(
-                    f,
-                    "the mesh needs a {bytes}-byte buffer, the GPU allows {max}"
                 )
             }
             MeshError::Build => f.write_str("out of memory building the height map mesh"),
@@ -141,95 +113,6 @@ pub fn height_map_mesh(field: &Field, height_scale: f32) -> Result<Mesh, MeshErr
     terrain(field, height_scale, NormalMode::Gradient).map_err(|_| MeshError::Build)
 }
 
-/// One vertex as the shader reads it: position then normal (24 bytes, `Float32x3` twice).
-pub type Vertex = [f32; 6];
-
-/// What the viewer uploads for a mesh: interleaved vertices, the indices, the bounds.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PreparedMesh {
-    pub vertices: Vec<Vertex>,
-    pub indices: Vec<u32>,
-    /// `None` for a mesh without a finite position.
-    pub bounds: Option<Aabb>,
-}
-
-/// Checks `mesh` (whole triangles, every index in range) and interleaves it. A mesh whose normal
-/// count does not match its positions gets area-weighted normals instead (the sum of the
-/// adjacent triangles' cross products, normalised), so a mesh with no normals still shades.
-pub fn prepare_mesh(mesh: &Mesh) -> Result<PreparedMesh, MeshError> {
-    let vertices = mesh.positions.len();
-    if !mesh.indices.len().is_multiple_of(3) {
-        return Err(MeshError::IndexCount {
-            indices: mesh.indices.len(),
-        });
-    }
-    if let Some((at, &value)) = mesh
-        .indices
-        .iter()
-        .enumerate()
-        .find(|&(_, &i)| i as usize >= vertices)
-    {
-        return Err(MeshError::IndexOutOfRange {
-            at,
-            value,
-            vertices,
-        });
-    }
-    let computed;
-    let normals = if mesh.normals.len() == vertices {
-        &mesh.normals
-    } else {
-        computed = area_normals(&mesh.positions, &mesh.indices);
-        &computed
-    };
-    let vertices = mesh
-        .positions
-        .iter()
-        .zip(normals)
-        .map(|(p, n)| [p[0], p[1], p[2], n[0], n[1], n[2]])
-        .collect();
-    Ok(PreparedMesh {
-        vertices,
-        indices: mesh.indices.clone(),
-        bounds: Aabb::from_points(&mesh.positions),
-    })
-}
-
-/// Area-weighted vertex normals; indices must be in range.
-fn area_normals(positions: &[[f32; 3]], indices: &[u32]) -> Vec<[f32; 3]> {
-    use glam::Vec3;
-    let mut sum = vec![Vec3::ZERO; positions.len()];
-    for t in indices.chunks_exact(3) {
-        let [a, b, c] = [t[0], t[1], t[2]].map(|i| i as usize);
-        let [pa, pb, pc] = [a, b, c].map(|i| Vec3::from(positions[i]));
-        let n = (pb - pa).cross(pc - pa);
-        for i in [a, b, c] {
-            sum[i] += n;
-        }
-    }
-    sum.into_iter()
-        .map(|n| n.normalize_or(Vec3::Y).to_array())
-        .collect()
-}
-
-/// The wireframe's line list: every edge of every triangle once, as index pairs `(lo, hi)` in
-/// ascending order. Shared edges are drawn once (half the lines of a closed mesh), and the
-/// boundary edges of open meshes are kept. Sorting makes the output deterministic.
-pub fn edge_indices(indices: &[u32]) -> Vec<u32> {
-    let mut edges: Vec<u64> = indices
-        .chunks_exact(3)
-        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
-        .filter(|(a, b)| a != b)
-        .map(|(a, b)| (u64::from(a.min(b)) << 32) | u64::from(a.max(b)))
-        .collect();
-    edges.sort_unstable();
-    edges.dedup();
-    edges
-        .into_iter()
-        .flat_map(|e| [(e >> 32) as u32, e as u32])
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -244,6 +127,7 @@ mod tests {
 
     #[test]
     fn flat_map_is_a_flat_grid_facing_up() {
+        use super::super::camera::Aabb;
         let mesh = height_map_mesh(&field(5, 3, |_, _| 0.5), 0.25).unwrap();
         assert_eq!(mesh.vertex_count(), 15);
         assert_eq!(mesh.triangle_count(), 2 * 4 * 2);
@@ -300,58 +184,5 @@ mod tests {
         let rgb = Field::from_vec(Shape::d2(2, 2, 3), vec![1.0; 12]).unwrap();
         let mesh = height_map_mesh(&rgb, 1.0).unwrap();
         assert!(mesh.positions.iter().all(|p| (p[1] - 1.0).abs() < 1e-6));
-    }
-
-    fn quad() -> Mesh {
-        Mesh {
-            positions: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]],
-            normals: vec![],
-            uvs: vec![],
-            indices: vec![0, 1, 2, 2, 1, 3],
-        }
-    }
-
-    #[test]
-    fn prepare_fills_in_missing_normals() {
-        let p = prepare_mesh(&quad()).unwrap();
-        assert_eq!(p.vertices.len(), 4);
-        assert!(p.vertices.iter().all(|v| v[3..] == [0.0, 0.0, 1.0]));
-        assert_eq!(p.bounds.unwrap().max, glam::Vec3::new(1.0, 1.0, 0.0));
-    }
-
-    #[test]
-    fn prepare_rejects_broken_meshes() {
-        let mut m = quad();
-        m.indices.push(0);
-        assert_eq!(prepare_mesh(&m), Err(MeshError::IndexCount { indices: 7 }));
-        let mut m = quad();
-        m.indices[4] = 4;
-        assert_eq!(
-            prepare_mesh(&m),
-            Err(MeshError::IndexOutOfRange {
-                at: 4,
-                value: 4,
-                vertices: 4
-            })
-        );
-        let empty = prepare_mesh(&Mesh::default()).unwrap();
-        assert!(empty.vertices.is_empty() && empty.bounds.is_none());
-    }
-
-    #[test]
-    fn edges_are_unique_and_keep_the_border() {
-        // Two triangles sharing the edge 1–2: 5 edges, the shared one once.
-        assert_eq!(
-            edge_indices(&quad().indices),
-            vec![0, 1, 0, 2, 1, 2, 1, 3, 2, 3]
-        );
-        assert_eq!(
-            edge_indices(&[4, 4, 5]),
-            vec![4, 5],
-            "degenerate edges dropped"
-        );
-        // A closed grid-like mesh: E = 3F/2 for a closed surface (tetrahedron: 4 faces, 6 edges).
-        let tet = [0, 1, 2, 0, 3, 1, 1, 3, 2, 2, 3, 0];
-        assert_eq!(edge_indices(&tet).len(), 2 * 6);
     }
 }

@@ -1,24 +1,41 @@
-//! [`View3d`]: the widget. It owns the camera, the options and the GPU objects of one viewport,
-//! uploads what changed, turns pointer input into camera moves, and adds the paint callback and
-//! the image of the offscreen target to the painter.
+//! [`View3d`]: the widget. It owns the camera, the options and one `grotto-render` renderer,
+//! hands the renderer its content (the mesh, the texture, one triplanar material) when they
+//! change, turns pointer input into camera moves, and each frame writes the frame description
+//! and adds the paint callback and the image of the offscreen target to the painter.
 
-use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 use egui::{PointerButton, Sense, Ui};
+use egui_wgpu::wgpu;
 use glam::Vec3;
-use grotto_runtime::Field;
+use grotto_render::{Overlay, Renderer, Tables, Wireframe, msaa_samples};
 use grotto_runtime::field::Mesh;
+use grotto_runtime::ops::srgb_to_linear;
+use grotto_runtime::scene::{
+    CameraDesc, DrawObject, Fog, Light, MaterialDesc, MaterialId, ResourceId, SurfaceDesc, View,
+    math,
+};
+use grotto_runtime::{Field, Frame, Value};
 
+use super::callback::{DrawCallback, Shared, ViewTarget};
 use super::camera::{Aabb, OrbitCamera};
-use super::geometry::{HEIGHT_MAP_SCALE, MeshError, edge_indices, height_map_mesh, prepare_mesh};
-use super::material::Material;
-use super::renderer::{DrawCallback, GpuMesh, Pipelines, Target, Uniforms};
+use super::geometry::{HEIGHT_MAP_SCALE, MeshError, height_map_mesh};
+use super::texture::rgba8_field;
 
 /// Largest side of the offscreen target, in pixels (a 4K screen's width).
 const MAX_TARGET_SIDE: u32 = 4096;
 /// Zoom per point of scroll: one 50-point wheel notch zooms by about 16 %.
 const ZOOM_PER_SCROLL_POINT: f32 = 0.003;
+/// Background of the viewport, sRGB-encoded (egui's dark panel grey, a little darker).
+pub const BACKGROUND: [f32; 3] = [0.09, 0.09, 0.10];
+/// The wireframe's colour, linear.
+const LINE_COLOUR: [f32; 3] = [0.02, 0.02, 0.02];
+/// Share of the light that is ambient.
+const AMBIENT: f32 = 0.18;
+/// The mesh and the texture in the renderer's resource table.
+const MESH: ResourceId = ResourceId(0);
+const TEXTURE: ResourceId = ResourceId(1);
 
 /// What the user can switch in the toolbar.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,36 +68,33 @@ pub struct View3dStats {
     pub triangles: usize,
     /// Meshes uploaded so far (one per [`View3d::set_mesh`] of a new mesh that was then drawn).
     pub mesh_uploads: u64,
-    /// Wall time of the last mesh upload (check, interleave, buffer creation).
+    /// Wall time of the last upload of new content (check, interleave, buffers, textures).
     pub last_upload: Duration,
     /// Wall time of the last wireframe edge list (build and upload).
     pub last_edges: Duration,
 }
 
-/// A texture waiting to be uploaded on the next [`View3d::ui`].
-type PendingTexture = Option<(u32, u32, Vec<u8>)>;
-
 /// The 3D viewer of meshes and height maps (see the module doc of [`super`]).
 pub struct View3d {
     render_state: egui_wgpu::RenderState,
-    pipelines: Arc<Pipelines>,
+    shared: Arc<Mutex<Shared>>,
+    samples: u32,
     camera: OrbitCamera,
     options: View3dOptions,
-    /// The mesh shown, and how many times it changed.
+    /// The mesh shown: as given (for identity) and as the renderer's value.
     mesh: Option<Arc<Mesh>>,
+    mesh_value: Option<Arc<Value>>,
+    texture: Option<Arc<Value>>,
+    /// How many times the content changed, and the change the renderer has.
     revision: u64,
-    /// The revision on the GPU, its buffers and facts about it.
-    uploaded: u64,
-    gpu_mesh: Option<GpuMesh>,
+    synced: u64,
     bounds: Option<Aabb>,
     stats: View3dStats,
     /// Frame the camera on the next upload (the first mesh, or after [`View3d::frame`]).
     frame_on_upload: bool,
     frame_now: bool,
-    pending_texture: Option<PendingTexture>,
-    material: Option<Material>,
-    target: Option<Target>,
-    /// Why the mesh (or its wireframe) and the texture could not be shown, shown in the viewport.
+    texture_id: Option<egui::TextureId>,
+    /// Why the mesh and the texture could not be shown, shown in the viewport.
     mesh_error: Option<String>,
     texture_error: Option<String>,
 }
@@ -101,22 +115,30 @@ impl core::fmt::Debug for View3d {
 impl View3d {
     /// A viewer drawing with `render_state`'s device (`frame.wgpu_render_state()` in eframe).
     pub fn new(render_state: &egui_wgpu::RenderState) -> Self {
+        let renderer = Renderer::new(&render_state.device, &render_state.queue);
+        let samples = msaa_samples(&render_state.adapter, wgpu::TextureFormat::Rgba8UnormSrgb);
         View3d {
-            pipelines: Pipelines::shared(render_state),
+            shared: Arc::new(Mutex::new(Shared {
+                renderer,
+                tables: Tables::default(),
+                frame: Frame::default(),
+                overlay: Overlay::default(),
+                target: None,
+            })),
             render_state: render_state.clone(),
+            samples,
             camera: OrbitCamera::default(),
             options: View3dOptions::default(),
             mesh: None,
+            mesh_value: None,
+            texture: None,
             revision: 0,
-            uploaded: 0,
-            gpu_mesh: None,
+            synced: 0,
             bounds: None,
             stats: View3dStats::default(),
             frame_on_upload: true,
             frame_now: false,
-            pending_texture: Some(None),
-            material: None,
-            target: None,
+            texture_id: None,
             mesh_error: None,
             texture_error: None,
         }
@@ -129,13 +151,30 @@ impl View3d {
         if self.mesh.as_ref().is_some_and(|m| Arc::ptr_eq(m, &mesh)) {
             return;
         }
+        self.mesh_value = Some(Arc::new(Value::Mesh((*mesh).clone())));
         self.mesh = Some(mesh);
+        self.revision += 1;
+    }
+
+    /// Shows a mesh value of the graph without copying it (the same `Arc` again is free).
+    pub fn set_mesh_value(&mut self, value: Arc<Value>) {
+        if !matches!(*value, Value::Mesh(_))
+            || self
+                .mesh_value
+                .as_ref()
+                .is_some_and(|m| Arc::ptr_eq(m, &value))
+        {
+            return;
+        }
+        self.mesh = None;
+        self.mesh_value = Some(value);
         self.revision += 1;
     }
 
     /// Shows nothing.
     pub fn clear_mesh(&mut self) {
-        if self.mesh.take().is_some() {
+        self.mesh = None;
+        if self.mesh_value.take().is_some() {
             self.revision += 1;
         }
     }
@@ -146,7 +185,7 @@ impl View3d {
     /// it when the field changes, not every frame.
     pub fn set_height_map(&mut self, field: &Field) -> Result<(), MeshError> {
         let mesh = height_map_mesh(field, HEIGHT_MAP_SCALE)?;
-        self.set_mesh(Arc::new(mesh));
+        self.set_mesh_value(Arc::new(Value::Mesh(mesh)));
         Ok(())
     }
 
@@ -154,7 +193,36 @@ impl View3d {
     /// gives it (width, height, `width·height·4` bytes), applied triplanar; `None` shades with
     /// the plain base colour. Uploaded once, on the next [`View3d::ui`].
     pub fn set_texture(&mut self, rgba: Option<(u32, u32, Vec<u8>)>) {
-        self.pending_texture = Some(rgba);
+        let max = self.render_state.device.limits().max_texture_dimension_2d;
+        let texture = rgba
+            .map(|(w, h, bytes)| rgba8_field(w, h, &bytes, max))
+            .transpose();
+        match texture {
+            Ok(t) => {
+                self.texture_error = None;
+                self.set_texture_value(t);
+            }
+            Err(e) => {
+                // Shade with the plain colour rather than pretend the texture applied.
+                self.texture_error = Some(e.to_string());
+                self.set_texture_value(None);
+            }
+        }
+    }
+
+    /// Sets the albedo texture to a field of the graph (grey, grey + alpha, RGB or RGBA,
+    /// sRGB-encoded; 1D as a strip), read as the intro's renderer reads it; the same `Arc` again
+    /// is free.
+    pub fn set_texture_value(&mut self, texture: Option<Arc<Value>>) {
+        let same = match (&self.texture, &texture) {
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            (None, None) => true,
+            _ => false,
+        };
+        if !same {
+            self.texture = texture;
+            self.revision += 1;
+        }
     }
 
     /// Frames the mesh on the next [`View3d::ui`] (what the Frame button and double-click do).
@@ -225,8 +293,7 @@ impl View3d {
             {
                 self.frame();
             }
-            let textured = self.material.as_ref().is_some_and(|m| m.has_texture)
-                || matches!(self.pending_texture, Some(Some(_)));
+            let textured = self.texture.is_some();
             // Each widget on its own (no nested scope), so each can wrap to the next row.
             let label = egui::Label::new("Texture scale").wrap_mode(egui::TextWrapMode::Extend);
             let hint = "Texture repeats per unit (the mesh spans about one unit)";
@@ -242,64 +309,71 @@ impl View3d {
         });
     }
 
-    /// Uploads a changed mesh or texture, and the wireframe's edges once it is switched on.
+    /// The material: the texture applied triplanar, or the plain base colour.
+    fn material(&self) -> MaterialDesc {
+        let [r, g, b] = self.options.base_colour;
+        let textured = self.texture.is_some();
+        MaterialDesc::Triplanar(SurfaceDesc {
+            albedo: textured.then_some(TEXTURE),
+            normal: None,
+            // The texture alone, as it is; the base colour only without one.
+            colour: if textured { [1.0; 4] } else { [r, g, b, 1.0] },
+            scale: self.options.texture_scale,
+            bump: 0.0,
+            specular: 0.0,
+            sharpness: self.options.blend_sharpness,
+        })
+    }
+
+    /// Hands the renderer changed content (it uploads only what it has not seen: a new mesh or
+    /// texture, once), and builds the wireframe's edges once it is switched on.
     fn upload(&mut self) {
-        let device = &self.render_state.device;
-        if let Some(pending) = self.pending_texture.take() {
-            let rgba = pending.as_ref().map(|(w, h, d)| (*w, *h, d.as_slice()));
-            let queue = &self.render_state.queue;
-            self.texture_error = None;
-            self.material = match Material::new(device, queue, &self.pipelines, rgba) {
-                Ok(m) => Some(m),
-                Err(e) => {
-                    // Shade with the plain colour rather than pretend the texture applied.
-                    self.texture_error = Some(e.to_string());
-                    Material::new(device, queue, &self.pipelines, None).ok()
-                }
-            };
+        let material = self.material();
+        let Ok(mut guard) = self.shared.lock() else {
+            return;
+        };
+        let shared = &mut *guard;
+        let changed = self.synced != self.revision;
+        if changed {
+            self.synced = self.revision;
+            shared.tables.resources.clear();
+            // The mesh is resource 0 (an empty mesh without one), the texture resource 1.
+            shared.tables.resources.push(
+                self.mesh_value
+                    .clone()
+                    .unwrap_or_else(|| Arc::new(Value::Mesh(Mesh::default()))),
+            );
+            shared.tables.resources.extend(self.texture.clone());
         }
-        if self.uploaded != self.revision {
-            self.uploaded = self.revision;
-            self.mesh_error = None;
-            let start = Instant::now();
-            let result = match &self.mesh {
-                None => Ok(None),
-                Some(mesh) => prepare_mesh(mesh).and_then(|prepared| {
-                    let gpu = GpuMesh::upload(device, &prepared)?;
-                    Ok(Some((gpu, prepared.bounds, mesh.triangle_count())))
-                }),
+        if changed || shared.tables.materials.first() != Some(&material) {
+            shared.tables.materials.clear();
+            shared.tables.materials.push(material);
+        }
+        let before = shared.renderer.stats().mesh_uploads;
+        shared.renderer.sync(&shared.tables);
+        let stats = shared.renderer.stats();
+        if changed {
+            self.mesh_error = shared.renderer.mesh_error(MESH).map(|e| e.to_string());
+            self.bounds = shared.renderer.mesh_bounds(MESH).map(|b| Aabb {
+                min: b.min,
+                max: b.max,
+            });
+            self.stats.triangles = match (&self.mesh_error, self.mesh_value.as_deref()) {
+                (None, Some(Value::Mesh(m))) => m.triangle_count(),
+                _ => 0,
             };
-            match result {
-                Ok(Some((gpu, bounds, triangles))) => {
-                    self.gpu_mesh = Some(gpu);
-                    self.bounds = bounds;
-                    self.stats.triangles = triangles;
-                    self.stats.mesh_uploads += 1;
-                    self.stats.last_upload = start.elapsed();
-                    if self.frame_on_upload && bounds.is_some() {
-                        self.frame_on_upload = false;
-                        self.frame_now = true;
-                    }
-                }
-                Ok(None) => {
-                    (self.gpu_mesh, self.bounds, self.stats.triangles) = (None, None, 0);
-                }
-                Err(e) => {
-                    (self.gpu_mesh, self.bounds, self.stats.triangles) = (None, None, 0);
-                    self.mesh_error = Some(e.to_string());
-                }
+            if stats.mesh_uploads > before && self.mesh_value.is_some() {
+                self.stats.mesh_uploads += 1;
+                self.stats.last_upload = stats.last_upload;
+            }
+            if self.frame_on_upload && self.bounds.is_some() {
+                self.frame_on_upload = false;
+                self.frame_now = true;
             }
         }
-        if self.options.wireframe
-            && let (Some(gpu), Some(mesh)) = (&mut self.gpu_mesh, &self.mesh)
-            && !gpu.has_edges()
-        {
-            let start = Instant::now();
-            if let Err(e) = gpu.set_edges(device, &edge_indices(&mesh.indices)) {
-                self.mesh_error = Some(e.to_string());
-                self.options.wireframe = false;
-            }
-            self.stats.last_edges = start.elapsed();
+        if self.options.wireframe && self.stats.triangles > 0 {
+            shared.renderer.prepare_wireframe(MESH);
+            self.stats.last_edges = shared.renderer.stats().last_edges;
         }
     }
 
@@ -342,30 +416,46 @@ impl View3d {
         let ppp = ui.ctx().pixels_per_point();
         let size = [rect.width(), rect.height()]
             .map(|s| ((s * ppp).round() as u32).clamp(1, MAX_TARGET_SIDE));
-        if self.target.as_ref().is_none_or(|t| t.size != size) {
-            let reuse = self.target.as_ref().map(|t| t.texture_id);
-            self.target = Some(Target::new(
+        let frame = self.frame_description();
+        let wireframe = self.options.wireframe && self.stats.triangles > 0;
+        let Ok(mut guard) = self.shared.lock() else {
+            return;
+        };
+        let shared = &mut *guard;
+        if shared
+            .target
+            .as_ref()
+            .is_none_or(|t| t.target.size() != size)
+        {
+            let reuse = shared.target.as_ref().map(|t| t.texture_id);
+            shared.target = Some(ViewTarget::new(
                 &self.render_state,
-                &self.pipelines,
                 size,
+                self.samples,
                 reuse,
             ));
         }
-        let (Some(target), Some(material)) = (&self.target, &self.material) else {
+        shared.frame = frame;
+        shared.overlay.clear();
+        if wireframe {
+            shared.overlay.wireframes.push(Wireframe {
+                mesh: MESH,
+                model: math::IDENTITY,
+                colour: LINE_COLOUR,
+            });
+        }
+        let Some(texture_id) = shared.target.as_ref().map(|t| t.texture_id) else {
             return;
         };
-        let callback = DrawCallback::new(
-            &self.pipelines,
-            target,
-            material,
-            self.gpu_mesh.as_ref(),
-            self.options.wireframe,
-            self.uniforms(aspect(rect), material.has_texture),
-        );
+        drop(guard);
+        self.texture_id = Some(texture_id);
+        let callback = DrawCallback {
+            shared: Arc::clone(&self.shared),
+        };
         let painter = ui.painter_at(rect);
         painter.add(egui_wgpu::Callback::new_paint_callback(rect, callback));
         let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
-        painter.image(target.texture_id, rect, uv, egui::Color32::WHITE);
+        painter.image(texture_id, rect, uv, egui::Color32::WHITE);
         paint_axes(
             &painter,
             &self.camera,
@@ -383,35 +473,56 @@ impl View3d {
         }
     }
 
-    /// The shader's uniforms: the light comes from over the viewer's left shoulder, so whatever
-    /// faces the camera is lit.
-    fn uniforms(&self, aspect: f32, textured: bool) -> Uniforms {
+    /// The frame: the orbit camera, one light from over the viewer's left shoulder (so whatever
+    /// faces the camera is lit) with 18 % ambient, no fog, the mesh with its material.
+    fn frame_description(&self) -> Frame {
         let (right, up) = self.camera.right_up();
         let light = (-0.45 * right + 0.6 * up + 0.75 * self.camera.back()).normalize_or(Vec3::Y);
-        let [r, g, b] = self.options.base_colour;
-        Uniforms {
-            view_proj: self.camera.view_projection(aspect).to_cols_array_2d(),
-            light: light.extend(0.18).to_array(),
-            base_colour: [r, g, b, 1.0],
-            line_colour: [0.02, 0.02, 0.02, 1.0],
-            params: [
-                self.options.texture_scale,
-                self.options.blend_sharpness,
-                if textured { 1.0 } else { 0.0 },
-                0.0,
-            ],
+        let (near, far) = self.camera.near_far();
+        let view = View {
+            position: self.camera.eye().to_array(),
+            forward: (-self.camera.back()).to_array(),
+            up: [0.0, 1.0, 0.0],
+            fov_y: self.camera.fov_y,
+        };
+        let mut frame = Frame {
+            camera: CameraDesc {
+                view,
+                view_matrix: self.camera.view().to_cols_array(),
+                near,
+                far,
+            },
+            background: BACKGROUND.map(srgb_to_linear),
+            light: Light {
+                direction: light.to_array(),
+                colour: [1.0 - AMBIENT; 3],
+                ambient: [AMBIENT; 3],
+            },
+            fog: Fog {
+                colour: [0.0; 3],
+                density: 0.0,
+                falloff: 0.0,
+                base: 0.0,
+            },
+            ..Frame::default()
+        };
+        if self.stats.triangles > 0 {
+            frame.objects.push(DrawObject {
+                mesh: MESH,
+                material: MaterialId(0),
+                model: math::IDENTITY,
+                phase: [0.0; 2],
+            });
         }
+        frame
     }
 }
 
 impl Drop for View3d {
     /// Frees the target's egui texture id (the GPU objects free themselves).
     fn drop(&mut self) {
-        if let Some(target) = &self.target {
-            self.render_state
-                .renderer
-                .write()
-                .free_texture(&target.texture_id);
+        if let Some(id) = &self.texture_id {
+            self.render_state.renderer.write().free_texture(id);
         }
     }
 }
