@@ -13,21 +13,36 @@
 #[path = "../tests/common/program.rs"]
 mod program;
 
-use program::*;
 use grotto_runtime::Encoder;
 use grotto_runtime::encode::ParamValue as P;
+use program::*;
 
 /// A 256² terrain object of the given noise, material already on the stack.
 fn terrain(e: &mut Encoder, scale: f32, seed: f32, height: f32) {
     e.size(2, [256, 256, 1]);
-    op_with(e, "perlin", 0, &[("scale", P::Num(scale)), ("seed", P::Num(seed))]);
+    op_with(
+        e,
+        "perlin",
+        0,
+        &[("scale", P::Num(scale)), ("seed", P::Num(seed))],
+    );
     op_with(e, "terrain", 0, &[("scale", P::Num(height))]);
 }
 
 fn surface(e: &mut Encoder, seed: f32, colour: [f32; 4]) {
     e.size(2, [256, 256, 1]);
-    op_with(e, "perlin", 0, &[("scale", P::Num(8.0)), ("seed", P::Num(seed))]);
-    op_with(e, "perlin", 0, &[("scale", P::Num(16.0)), ("seed", P::Num(seed + 1.0))]);
+    op_with(
+        e,
+        "perlin",
+        0,
+        &[("scale", P::Num(8.0)), ("seed", P::Num(seed))],
+    );
+    op_with(
+        e,
+        "perlin",
+        0,
+        &[("scale", P::Num(16.0)), ("seed", P::Num(seed + 1.0))],
+    );
     e.op_defaults(op("normal_map"), 0).unwrap();
     op_with(
         e,
@@ -55,7 +70,9 @@ fn scene(e: &mut Encoder, duration: f32, keys: &[[f32; 11]], fog: f32, far: f32)
 }
 
 fn main() {
-    let out = std::env::args().nth(1).unwrap_or_else(|| "target/demo.gbc".into());
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "target/demo.gbc".into());
     let mut e = Encoder::new();
 
     // Mountains: terrain material, sky, fog, a bird's-eye path.
@@ -71,18 +88,32 @@ fn main() {
     // Seaside: low hills and a sea plane reflecting the captured scene, rippled.
     terrain(&mut e, 2.0, 7.0, 0.15);
     surface(&mut e, 20.0, [0.45, 0.55, 0.3, 1.0]);
-    op_with(&mut e, "object", 0, &[("scale", P::Num(16.0)), ("y", P::Num(-0.6))]);
+    op_with(
+        &mut e,
+        "object",
+        0,
+        &[("scale", P::Num(16.0)), ("y", P::Num(-0.6))],
+    );
     e.size(2, [2, 2, 1]);
     e.op_defaults(op("constant"), 0).unwrap();
     e.op_defaults(op("terrain"), 0).unwrap();
     e.size(3, [64, 64, 16]);
     op_with(&mut e, "perlin", 0, &[("scale", P::Num(4.0))]);
-    op_with(&mut e, "water_material", 0b01, &[("ripple_scale", P::Num(0.5))]);
+    op_with(
+        &mut e,
+        "water_material",
+        0b01,
+        &[("ripple_scale", P::Num(0.5))],
+    );
     op_with(
         &mut e,
         "object",
         0,
-        &[("scale", P::Num(40.0)), ("x", P::Num(-12.0)), ("z", P::Num(-12.0))],
+        &[
+            ("scale", P::Num(40.0)),
+            ("x", P::Num(-12.0)),
+            ("z", P::Num(-12.0)),
+        ],
     );
     op_with(&mut e, "group", 0b11, &[]);
     let keys = [
@@ -93,7 +124,12 @@ fn main() {
 
     // Cave: the inside of a lumpy ball carved from noise, seen from its middle.
     e.size(3, [96, 96, 96]);
-    op_with(&mut e, "perlin", 0, &[("scale", P::Num(3.0)), ("seed", P::Num(4.0))]);
+    op_with(
+        &mut e,
+        "perlin",
+        0,
+        &[("scale", P::Num(3.0)), ("seed", P::Num(4.0))],
+    );
     op_with(
         &mut e,
         "falloff",

@@ -31,7 +31,12 @@ fn textures() -> Vec<Arc<Value>> {
     e.size(2, [64, 64, 1]);
     op_with(&mut e, "perlin", 0, &[("scale", P::Num(4.0))]);
     e.output();
-    op_with(&mut e, "perlin", 0, &[("scale", P::Num(8.0)), ("seed", P::Num(3.0))]);
+    op_with(
+        &mut e,
+        "perlin",
+        0,
+        &[("scale", P::Num(8.0)), ("seed", P::Num(3.0))],
+    );
     e.op_defaults(op("normal_map"), 0).unwrap();
     e.output();
     e.size(1, [64, 1, 1]);
@@ -41,10 +46,20 @@ fn textures() -> Vec<Arc<Value>> {
     op_with(&mut e, "perlin", 0, &[("scale", P::Num(4.0))]);
     e.output();
     e.size(3, [16, 16, 16]);
-    op_with(&mut e, "perlin", 0, &[("scale", P::Num(2.0)), ("seed", P::Num(9.0))]);
+    op_with(
+        &mut e,
+        "perlin",
+        0,
+        &[("scale", P::Num(2.0)), ("seed", P::Num(9.0))],
+    );
     e.output();
     e.size(3, [32, 32, 8]);
-    op_with(&mut e, "perlin", 0, &[("scale", P::Num(4.0)), ("seed", P::Num(5.0))]);
+    op_with(
+        &mut e,
+        "perlin",
+        0,
+        &[("scale", P::Num(4.0)), ("seed", P::Num(5.0))],
+    );
     e.output();
     e.size(2, [32, 32, 1]);
     op_with(&mut e, "voronoi", 0, &[]);
@@ -121,12 +136,30 @@ fn room(w: f32, h: f32, d: f32) -> Mesh {
         m.indices
             .extend_from_slice(&[0, 1, 2, 0, 2, 3].map(|i| base + i));
     };
-    quad([[-w, 0.0, -d], [w, 0.0, -d], [w, 0.0, d], [-w, 0.0, d]], [0.0, 1.0, 0.0]);
-    quad([[-w, h, -d], [-w, h, d], [w, h, d], [w, h, -d]], [0.0, -1.0, 0.0]);
-    quad([[-w, 0.0, -d], [-w, h, -d], [w, h, -d], [w, 0.0, -d]], [0.0, 0.0, 1.0]);
-    quad([[-w, 0.0, d], [w, 0.0, d], [w, h, d], [-w, h, d]], [0.0, 0.0, -1.0]);
-    quad([[-w, 0.0, -d], [-w, 0.0, d], [-w, h, d], [-w, h, -d]], [1.0, 0.0, 0.0]);
-    quad([[w, 0.0, -d], [w, h, -d], [w, h, d], [w, 0.0, d]], [-1.0, 0.0, 0.0]);
+    quad(
+        [[-w, 0.0, -d], [w, 0.0, -d], [w, 0.0, d], [-w, 0.0, d]],
+        [0.0, 1.0, 0.0],
+    );
+    quad(
+        [[-w, h, -d], [-w, h, d], [w, h, d], [w, h, -d]],
+        [0.0, -1.0, 0.0],
+    );
+    quad(
+        [[-w, 0.0, -d], [-w, h, -d], [w, h, -d], [w, 0.0, -d]],
+        [0.0, 0.0, 1.0],
+    );
+    quad(
+        [[-w, 0.0, d], [w, 0.0, d], [w, h, d], [-w, h, d]],
+        [0.0, 0.0, -1.0],
+    );
+    quad(
+        [[-w, 0.0, -d], [-w, 0.0, d], [-w, h, d], [-w, h, -d]],
+        [1.0, 0.0, 0.0],
+    );
+    quad(
+        [[w, 0.0, -d], [w, h, -d], [w, h, d], [w, 0.0, d]],
+        [-1.0, 0.0, 0.0],
+    );
     m
 }
 
@@ -191,7 +224,11 @@ fn cave_from_inside() {
     // The caustics move with the phase.
     f.objects[0].phase[0] = 0.7;
     let moved = render(&mut r, &mut t, &f, None, SIZE);
-    let changed = img.pixels().zip(moved.pixels()).filter(|(a, b)| a != b).count();
+    let changed = img
+        .pixels()
+        .zip(moved.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
     assert!(changed > 1000, "caustics did not move ({changed} pixels)");
 }
 
@@ -207,7 +244,10 @@ fn water_with_ripples_reflects_the_capture() {
         ripple_strength: 1.0,
     });
     let wall = MaterialDesc::Triplanar(surface([0.8, 0.5, 0.3, 1.0], true));
-    let mut t = tables(vec![square(0.0, 8.0), room(4.0, 3.0, 4.0)], vec![water, wall]);
+    let mut t = tables(
+        vec![square(0.0, 8.0), room(4.0, 3.0, 4.0)],
+        vec![water, wall],
+    );
     let mut f = frame(camera([0.0, 1.2, 3.5], [0.0, -0.3, -1.0]));
     f.sky = Some(ResourceId(SKY));
     // The room's far half only: a wall behind the water, open to the sky.
@@ -225,7 +265,11 @@ fn water_with_ripples_reflects_the_capture() {
     // The ripples move through their third axis.
     f.objects[0].phase[1] = 0.9;
     let moved = render(&mut r, &mut t, &f, None, SIZE);
-    let changed = img.pixels().zip(moved.pixels()).filter(|(a, b)| a != b).count();
+    let changed = img
+        .pixels()
+        .zip(moved.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
     assert!(changed > 500, "ripples did not move ({changed} pixels)");
 }
 
@@ -273,7 +317,13 @@ fn particles_over_a_room() {
         count,
     };
     f.batches = vec![
-        batch(Some(ResourceId(SPRITE)), Facing::Camera, Blend::Alpha, 0, 12),
+        batch(
+            Some(ResourceId(SPRITE)),
+            Facing::Camera,
+            Blend::Alpha,
+            0,
+            12,
+        ),
         batch(None, Facing::Fixed, Blend::Alpha, 12, 10),
         batch(None, Facing::Camera, Blend::Additive, 22, 8),
     ];

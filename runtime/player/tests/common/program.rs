@@ -106,4 +106,3 @@ pub fn scene_program(colour: [f32; 4]) -> Vec<u8> {
     e.output();
     e.finish()
 }
-
