@@ -257,7 +257,7 @@ impl Pipelines {
         let l = &self.layouts;
         let base = Spec {
             shader: Shader::Depth,
-            vs: "vs_depth",
+            vs: "vs_mesh",
             fs: "fs_depth",
             buffers: vec![mesh_layout()],
             groups: vec![&l.view, &l.draw],

@@ -134,6 +134,14 @@ fn the_sky_is_behind_the_terrain() {
         terrain > 96 * 16 * 98 / 100,
         "only {terrain} terrain pixels"
     );
+    // Every pixel is terrain or sky: none shows the target's clear colour (the depth pre-pass
+    // and the shading pass cover the same pixels, so no holes open along silhouettes).
+    let holes: Vec<(u32, u32)> = img
+        .enumerate_pixels()
+        .filter(|(_, _, p)| p.0[..3] == [0, 0, 0])
+        .map(|(x, y, _)| (x, y))
+        .collect();
+    assert!(holes.is_empty(), "{} holes, e.g. {:?}", holes.len(), &holes[..holes.len().min(8)]);
     // Green: the surface's tint, lit.
     let c = px(&img, 48, 58);
     assert!(c[1] > c[0] + 40 && c[1] > c[2] + 40, "terrain colour {c:?}");

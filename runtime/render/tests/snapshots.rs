@@ -126,7 +126,9 @@ fn surface(colour: [f32; 4], textured: bool) -> SurfaceDesc {
     }
 }
 
-/// The inside of a box `[−w, w] × [0, h] × [−d, d]`: six faces whose normals point inward.
+/// The inside of a box `[−w, w] × [0, h] × [−d, d]`: six faces whose normals point inward and
+/// whose triangles wind counter-clockwise seen from inside (front faces, as the runtime's meshes
+/// wind them seen from the side their normals point to).
 fn room(w: f32, h: f32, d: f32) -> Mesh {
     let mut m = Mesh::default();
     let mut quad = |corners: [[f32; 3]; 4], n: [f32; 3]| {
@@ -134,7 +136,7 @@ fn room(w: f32, h: f32, d: f32) -> Mesh {
         m.positions.extend_from_slice(&corners);
         m.normals.extend_from_slice(&[n; 4]);
         m.indices
-            .extend_from_slice(&[0, 1, 2, 0, 2, 3].map(|i| base + i));
+            .extend_from_slice(&[0, 2, 1, 0, 3, 2].map(|i| base + i));
     };
     quad(
         [[-w, 0.0, -d], [w, 0.0, -d], [w, 0.0, d], [-w, 0.0, d]],
@@ -376,5 +378,8 @@ fn terrain_with_gradients_fog_and_a_caption() {
     let frame = intro.frame(2.0);
     let mut r = renderer();
     let img = render(&mut r, &mut intro, &frame, None, SIZE);
+    // Every pixel is terrain, sky or caption: no holes of the clear colour along the ridges.
+    let holes = img.pixels().filter(|p| p.0[..3] == [0, 0, 0]).count();
+    assert_eq!(holes, 0, "{holes} pixels show the clear colour");
     snapshot(&img, "terrain_fog_caption", THRESHOLD, MAX_FAILED);
 }
