@@ -375,28 +375,6 @@ pub fn key_lanes(k: &Key) -> [f32; 11] {
     ]
 }
 
-fn key_from_json(j: &Json) -> Option<Key> {
-    let f = |name: &str| j.get(name)?.as_f64().map(|v| v as f32);
-    let v3 = |name: &str| -> Option<[f32; 3]> {
-        let a = j.get(name)?.as_array()?;
-        if a.len() != 3 {
-            return None;
-        }
-        Some([
-            a[0].as_f64()? as f32,
-            a[1].as_f64()? as f32,
-            a[2].as_f64()? as f32,
-        ])
-    };
-    Some(Key {
-        time: f("t")?,
-        position: v3("position")?,
-        view: v3("view")?,
-        up: v3("up").unwrap_or([0.0, 1.0, 0.0]),
-        fov: f("fov")?,
-    })
-}
-
 /// The value `value` will have in the bytecode (and so in every evaluation): quantised by the
 /// parameter's codec. `None` if the value does not fit the parameter.
 pub fn quantised(def: &ParamDef, value: &ParamValue) -> Option<ParamValue> {

@@ -213,6 +213,14 @@ fn try_clone(value: &Value) -> Result<Value, ExecError> {
             uvs: copy(&m.uvs)?,
             indices: copy(&m.indices)?,
         }),
+        // Scene parts share their content through `Arc`s; what a clone copies is bounded by
+        // validation (objects, keys, characters) and small.
+        Value::Material(_)
+        | Value::Object(_)
+        | Value::Camera(_)
+        | Value::Text(_)
+        | Value::Scene(_)
+        | Value::Timeline(_) => value.clone(),
     })
 }
 

@@ -343,6 +343,8 @@ fn type_error_text(t: TypeError, f: &mut core::fmt::Formatter<'_>) -> core::fmt:
                 Counted::CameraKeys => "camera keys",
                 Counted::TextChars => "caption characters",
                 Counted::Seconds => "seconds",
+                Counted::Points => "simulated points",
+                Counted::SimSteps => "simulation steps (points × steps)",
             }
         ),
         TypeError::NotCompiled => write!(f, "the operator is not compiled into this runtime"),

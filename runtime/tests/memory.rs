@@ -119,6 +119,8 @@ enum Owned {
         taps: u8,
         weights: Vec<f32>,
     },
+    Keys(&'static [[f32; 11]]),
+    Text(&'static str),
 }
 
 fn defaults(def: &OpDef) -> Vec<Owned> {
@@ -139,6 +141,8 @@ fn defaults(def: &OpDef) -> Vec<Owned> {
                 taps,
                 weights: weights.to_vec(),
             },
+            ParamDefault::Keys(k) => Owned::Keys(k),
+            ParamDefault::Text(t) => Owned::Text(t),
         })
         .collect()
 }
@@ -159,6 +163,8 @@ fn encode_op(e: &mut Encoder, def: &OpDef, present: u8, params: &[Owned]) -> boo
                 taps: *taps,
                 weights,
             },
+            Owned::Keys(k) => ParamValue::Keys(k),
+            Owned::Text(t) => ParamValue::Text(t),
         })
         .collect();
     e.op(def, present, &values).is_ok()
@@ -168,12 +174,19 @@ fn op(name: &str) -> &'static OpDef {
     grotto_runtime::ops::by_name(name).unwrap()
 }
 
-/// The generator that feeds input `k` of an operator (of the input's kind).
-fn fixture(kind: Kind, k: usize) -> &'static OpDef {
+/// The generator that feeds input `k` of an operator (of the input's kind); `None` for scene
+/// parts as inputs (their operators are measured where they take content only).
+fn fixture(kind: Kind, k: usize) -> Option<&'static OpDef> {
     match kind {
-        Kind::Cube => op("sky"),
-        Kind::Field => op(["perlin", "voronoi", "constant"][k % 3]),
-        Kind::Mesh => op("marching_cubes"),
+        Kind::Cube => Some(op("sky")),
+        Kind::Field => Some(op(["perlin", "voronoi", "constant"][k % 3])),
+        Kind::Mesh => Some(op("marching_cubes")),
+        Kind::Material
+        | Kind::Object
+        | Kind::Camera
+        | Kind::Text
+        | Kind::Scene
+        | Kind::Timeline => None,
     }
 }
 
@@ -189,7 +202,7 @@ fn with_fixtures(def: &OpDef, dims: u8, size: [u32; 3], params: &[Owned]) -> Opt
             present |= 1 << optional;
             optional += 1;
         }
-        let f = fixture(input.kind, k);
+        let f = fixture(input.kind, k)?;
         if f.inputs.is_empty() {
             e.op_defaults(f, 0).ok()?;
         } else {

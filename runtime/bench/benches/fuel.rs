@@ -55,24 +55,27 @@ enum Owned {
     },
 }
 
-fn defaults(def: &OpDef) -> Vec<Owned> {
+/// `None` for scene parameters (camera keys, text): scene parts are not texture operators, and
+/// their cost is counted in simulated points and steps, not samples.
+fn defaults(def: &OpDef) -> Option<Vec<Owned>> {
     def.params
         .iter()
         .map(|p| match p.default {
-            ParamDefault::Num(v) => Owned::Num(v),
-            ParamDefault::Rgba(c) => Owned::Rgba(c.map(codec::unorm8)),
-            ParamDefault::Stops(s) => {
-                Owned::Stops(s.iter().map(|s| s.map(codec::unorm8)).collect())
-            }
+            ParamDefault::Keys(_) | ParamDefault::Text(_) => None,
+            ParamDefault::Num(v) => Some(Owned::Num(v)),
+            ParamDefault::Rgba(c) => Some(Owned::Rgba(c.map(codec::unorm8))),
+            ParamDefault::Stops(s) => Some(Owned::Stops(
+                s.iter().map(|s| s.map(codec::unorm8)).collect(),
+            )),
             ParamDefault::Kernel {
                 dims,
                 taps,
                 weights,
-            } => Owned::Kernel {
+            } => Some(Owned::Kernel {
                 dims,
                 taps,
                 weights: weights.to_vec(),
-            },
+            }),
         })
         .collect()
 }
@@ -117,7 +120,10 @@ fn main() {
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     let mut rows = Vec::new();
     for def in &OPS {
-        let base = defaults(def);
+        if def.output.is_scene_part() {
+            continue;
+        }
+        let Some(base) = defaults(def) else { continue };
         let mut variants = vec![("defaults".to_string(), base.clone())];
         for (i, p) in def.params.iter().enumerate() {
             if let Owned::Num(_) = base[i] {
@@ -186,7 +192,8 @@ fn measure(def: &'static OpDef, what: &str, params: &[Owned], cpu_time: bool) ->
                     let n = shape.width();
                     Some(Value::Cube(input_field(Shape::new(3, [n, n, 6], 4), 7)))
                 }
-                Kind::Mesh => None,
+                // Meshes and scene parts as inputs: not a texture operator's fuel.
+                _ => None,
             }
         };
         let inputs: Option<Vec<Value>> = def
@@ -200,6 +207,7 @@ fn measure(def: &'static OpDef, what: &str, params: &[Owned], cpu_time: bool) ->
         let ctx = InferCtx {
             size: Some(shape),
             max_triangles: grotto_runtime::Limits::default().max_triangles,
+            limits: &grotto_runtime::Limits::default(),
             inputs: &types,
             params: &lanes,
         };

@@ -6,7 +6,6 @@
 
 use std::path::{Path, PathBuf};
 
-use grotto_runtime::encode::ParamValue;
 use grotto_runtime::ops::{InputDef, ParamDefault};
 use grotto_runtime::{
     Encoder, Executor, Kind, Limits, OPS, OpDef, ParamValue, Program, ValidatedProgram, Value,

@@ -9,7 +9,7 @@ use std::io::Read;
 use std::path::Path;
 
 use clap::ValueEnum;
-use grotto_runtime::ValidatedProgram;
+use grotto_runtime::{Limits, ValidatedProgram};
 
 use crate::commands::{compile_graph, load_program, load_project};
 use crate::{CliError, Result};
@@ -28,12 +28,12 @@ pub enum FeaturesFormat {
 }
 
 /// Prints the features of the program in `path` (a project or compiled bytecode).
-pub fn features(path: &Path, format: FeaturesFormat) -> Result<()> {
-    print!("{}", features_text(&load(path)?, format));
+pub fn features(path: &Path, format: FeaturesFormat, limits: &Limits) -> Result<()> {
+    print!("{}", features_text(&load(path, limits)?, format));
     Ok(())
 }
 
-fn load(path: &Path) -> Result<ValidatedProgram> {
+fn load(path: &Path, limits: &Limits) -> Result<ValidatedProgram> {
     // The magic decides; the loaders read the whole file themselves.
     let mut magic = Vec::new();
     std::fs::File::open(path)
@@ -43,10 +43,10 @@ fn load(path: &Path) -> Result<ValidatedProgram> {
         })
         .map_err(|e| CliError::at(path, e))?;
     if magic == grotto_runtime::MAGIC {
-        return Ok(load_program(path)?.1);
+        return Ok(load_program(path, limits)?.1);
     }
     let graph = load_project(path)?;
-    Ok(compile_graph(path, &graph)?.program)
+    Ok(compile_graph(path, &graph, limits)?.program)
 }
 
 /// The text `grotto features` prints, newline-terminated.

@@ -320,6 +320,8 @@ enum Command {
         /// How to print them.
         #[arg(long, value_enum, default_value = "cargo")]
         format: features::FeaturesFormat,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// Write a Rust snippet with the program as a static byte array.
     ExportRust {
@@ -412,6 +414,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             input,
             no_run,
             json,
+            limits,
         } => info::info(&input, !no_run, json, &limits.limits()?),
         Command::Frame {
             input,
@@ -434,7 +437,11 @@ fn dispatch(cli: Cli) -> Result<()> {
             &limits.limits()?,
             force.force,
         ),
-        Command::Features { input, format } => features::features(&input, format),
+        Command::Features {
+            input,
+            format,
+            limits,
+        } => features::features(&input, format, &limits.limits()?),
         Command::ExportRust {
             program,
             output,
