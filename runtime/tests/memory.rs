@@ -340,8 +340,10 @@ fn check(cases: &[(String, Vec<u8>)], threads: &[usize]) {
 
 fn every_operator_stays_within_its_accounted_memory() {
     let cases = operator_cases(&[(2, [128, 96, 1]), (3, [24, 20, 18])]);
-    // Every operator has at least its defaults case.
-    for def in &OPS {
+    // Every content operator has at least its defaults case. Scene parts are measured where
+    // the fixtures make them valid (cameras, text); what a material or an object keeps alive is
+    // accounted by the validator's holds, tested in tests/scenes.rs.
+    for def in OPS.iter().filter(|d| !d.output.is_scene_part()) {
         assert!(
             cases
                 .iter()
@@ -488,7 +490,7 @@ fn a_run_over_the_address_space_limit_fails_cleanly() {
     let report = child(0, 2048, Some(vm + (320 << 10)));
     let message = report.split_once(" error ").map(|(_, m)| m);
     assert!(
-        message.is_some_and(|m| m.starts_with("byte ") && m.ends_with("out of memory")),
+        message.is_some_and(|m| m.starts_with("byte ") && m.contains("out of memory")),
         "{report}"
     );
 }

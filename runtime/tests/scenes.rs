@@ -491,17 +491,31 @@ fn scene_parts_keep_their_textures_live_in_the_peak() {
         "four retained textures: peak {} < 4 MiB",
         p.peak_bytes()
     );
-    // The same four textures consumed by a field operator are freed as they go: at most two
-    // inputs and an output are live at once.
+    // Twice the materials keep twice the textures.
     let mut e = Encoder::new();
     e.size(2, [256, 256, 1]);
-    e.op_defaults(op("constant"), 0).unwrap();
-    for _ in 0..3 {
+    for _ in 0..8 {
         e.op_defaults(op("constant"), 0).unwrap();
-        e.op_defaults(op("add"), 0).unwrap();
+        op_with(&mut e, "surface", 0b01, &[]);
+        e.output();
     }
-    e.output();
-    assert!(load(&e.finish()).peak_bytes() <= 3 * mib);
+    assert!(load(&e.finish()).peak_bytes() >= 8 * mib);
+    // Textures consumed by a field operator are freed as they go: the peak of a chain of adds
+    // does not grow with its length (two inputs and an output live at once, plus the freed
+    // buffers the executor's pool keeps for reuse, two at most).
+    let chain = |n: usize| {
+        let mut e = Encoder::new();
+        e.size(2, [256, 256, 1]);
+        e.op_defaults(op("constant"), 0).unwrap();
+        for _ in 0..n {
+            e.op_defaults(op("constant"), 0).unwrap();
+            e.op_defaults(op("add"), 0).unwrap();
+        }
+        e.output();
+        load(&e.finish()).peak_bytes()
+    };
+    assert_eq!(chain(3), chain(12));
+    assert!(chain(12) <= 5 * mib, "chain peak {}", chain(12));
 }
 
 #[test]

@@ -782,3 +782,31 @@ fn info_on_a_100000_node_chain_works() {
         .sum();
     assert!(packed > 0 && packed < i["packed_bytes"].as_i64().unwrap());
 }
+
+#[test]
+fn ops_lists_every_operator_and_shows_one_as_files_write_it() {
+    let list = ok(&grotto(&[&"ops"]));
+    for def in grotto_runtime::OPS.iter() {
+        assert!(
+            list.lines()
+                .any(|l| l.split_whitespace().next() == Some(def.name)),
+            "{} missing from the list",
+            def.name
+        );
+    }
+    let one = ok(&grotto(&[&"ops", &"terrain_material"]));
+    assert!(one.starts_with("terrain_material — "), "{one}");
+    for needle in [
+        "detail",
+        "a material, optional",
+        "steep_from",
+        "0 … 1",
+        "default 0.25",
+    ] {
+        assert!(one.contains(needle), "{one:?} lacks {needle:?}");
+    }
+    user_error(
+        &grotto(&[&"ops", &"no_such_operator"]),
+        &["no operator is called \"no_such_operator\""],
+    );
+}

@@ -19,7 +19,8 @@ pub const MAX_FRAMES: u64 = 1_000_000;
 
 /// The times of the frames: `from + i/fps` for `i = 0, 1, …` while not past `to`.
 pub fn frame_times(from: f64, to: f64, fps: f64) -> Result<Vec<f64>, String> {
-    if !(fps > 0.0 && fps.is_finite()) || !(from.is_finite() && to.is_finite()) || to < from {
+    let valid = fps > 0.0 && fps.is_finite() && from.is_finite() && to.is_finite() && to >= from;
+    if !valid {
         return Err(format!("no frames from {from} s to {to} s at {fps} fps"));
     }
     // A small slack so that `to` itself counts when it lands on a frame (1/3 s at 3 fps).

@@ -259,19 +259,21 @@ impl Store {
         if (usage == Usage::Cube) != is_cube {
             return None;
         }
-        if !slot.textures.contains_key(&usage) {
-            let label = format!("grotto resource {} ({usage:?})", id.0);
-            let (gpu, shrunk) = texture::upload(device, queue, field, usage, &label);
-            if let Some(s) = shrunk {
-                self.warnings.push(format!(
-                    "texture {} is {}×{}×{}, more than this GPU allows: drawn at {}×{}×{}",
-                    id.0, s.from[0], s.from[1], s.from[2], s.to[0], s.to[1], s.to[2]
-                ));
+        match slot.textures.entry(usage) {
+            std::collections::btree_map::Entry::Occupied(e) => Some(e.into_mut()),
+            std::collections::btree_map::Entry::Vacant(e) => {
+                let label = format!("grotto resource {} ({usage:?})", id.0);
+                let (gpu, shrunk) = texture::upload(device, queue, field, usage, &label);
+                if let Some(s) = shrunk {
+                    self.warnings.push(format!(
+                        "texture {} is {}×{}×{}, more than this GPU allows: drawn at {}×{}×{}",
+                        id.0, s.from[0], s.from[1], s.from[2], s.to[0], s.to[1], s.to[2]
+                    ));
+                }
+                self.stats.texture_uploads += 1;
+                Some(e.insert(gpu))
             }
-            slot.textures.insert(usage, gpu);
-            self.stats.texture_uploads += 1;
         }
-        slot.textures.get(&usage)
     }
 
     /// The one-texture bind group of resource `id` for `usage` (cube maps, sprites, the font).

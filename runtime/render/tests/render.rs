@@ -141,7 +141,12 @@ fn the_sky_is_behind_the_terrain() {
         .filter(|(_, _, p)| p.0[..3] == [0, 0, 0])
         .map(|(x, y, _)| (x, y))
         .collect();
-    assert!(holes.is_empty(), "{} holes, e.g. {:?}", holes.len(), &holes[..holes.len().min(8)]);
+    assert!(
+        holes.is_empty(),
+        "{} holes, e.g. {:?}",
+        holes.len(),
+        &holes[..holes.len().min(8)]
+    );
     // Green: the surface's tint, lit.
     let c = px(&img, 48, 58);
     assert!(c[1] > c[0] + 40 && c[1] > c[2] + 40, "terrain colour {c:?}");
@@ -487,7 +492,13 @@ fn moving_meshes_are_drawn_where_their_vertices_are() {
 
 fn checker(n: u32, a: f32, b: f32) -> Value {
     let data = (0..n * n)
-        .map(|i| if (i % n + i / n) % 2 == 0 { a } else { b })
+        .map(|i| {
+            if (i % n + i / n).is_multiple_of(2) {
+                a
+            } else {
+                b
+            }
+        })
         .collect();
     Value::Field(Field::from_vec(Shape::d2(n, n, 1), data).unwrap())
 }

@@ -44,7 +44,16 @@ pub const GOLDEN_PARAMS: &[(&str, &[(&str, f32)])] = &[
     ("extract", &[("channel", 4.0)]),
     ("blend", &[("opacity", 0.5)]),
     // At its defaults a transform is the identity.
-    ("transform", &[("x", 1.5), ("y", -0.5), ("z", 2.0), ("yaw", 30.0), ("scale", 0.75)]),
+    (
+        "transform",
+        &[
+            ("x", 1.5),
+            ("y", -0.5),
+            ("z", 2.0),
+            ("yaw", 30.0),
+            ("scale", 0.75),
+        ],
+    ),
 ];
 
 /// Operators whose golden input is a colour field (`compose` of the fixtures and white noise as

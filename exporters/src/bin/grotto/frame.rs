@@ -11,7 +11,13 @@ use crate::commands::{compile_graph, load_program, load_project};
 use crate::{CliError, Result};
 
 /// Runs the project or program and prints the frame at each of `times`.
-pub fn frame(path: &Path, times: &[f32], threads: usize, json: bool, limits: &Limits) -> Result<()> {
+pub fn frame(
+    path: &Path,
+    times: &[f32],
+    threads: usize,
+    json: bool,
+    limits: &Limits,
+) -> Result<()> {
     let mut head = [0u8; 3];
     let bytecode = std::fs::File::open(path)
         .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut head))

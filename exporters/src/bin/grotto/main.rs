@@ -10,6 +10,7 @@ mod commands;
 mod features;
 mod frame;
 mod info;
+mod ops;
 mod progress;
 
 use std::path::{Path, PathBuf};
@@ -323,6 +324,12 @@ enum Command {
         #[command(flatten)]
         limits: LimitArgs,
     },
+    /// List the operators a project's nodes may be, or show one: its inputs, and its parameters
+    /// with their ranges and defaults as project files write them.
+    Ops {
+        /// An operator's name (e.g. `perlin`, `terrain_material`); without it, all of them.
+        name: Option<String>,
+    },
     /// Write a Rust snippet with the program as a static byte array.
     ExportRust {
         /// The program (.gbc).
@@ -437,6 +444,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             &limits.limits()?,
             force.force,
         ),
+        Command::Ops { name } => ops::ops(name.as_deref()),
         Command::Features {
             input,
             format,
