@@ -1,0 +1,284 @@
+#!/usr/bin/env python3
+"""Builds the thesis's four scenes (issue 13, SPEC S9; thesis §4.2, figs 4.1-4.6) as sample
+projects, and the intro that joins them:
+
+    samples/mountains.json  samples/seaside.json  samples/tunnel.json  samples/cave.json
+    samples/intro.json
+
+Each scene is a function that adds its nodes to a graph and returns its `scene` node, so the
+intro is the four functions run into one graph plus a sequence, captions and a timeline. After
+writing, every file is put in canonical form by graph-core's own writer (the `canonical`
+example), which is what graph-core/tests/samples.rs compares byte for byte.
+
+    python3 samples/build/scenes.py            # from the repository root
+
+Coordinates: meshes live in object space (marching and terrain vertices at i/n over the largest
+axis, heights 0..scale for a terrain), objects and transforms place them in the world, y up.
+Simulated systems (particles, carpets, lianas, the cobweb, boxes) live in the object space of
+the volume they collide with, so a cave and its systems share one transform.
+"""
+
+import json
+import math
+import os
+import subprocess
+import sys
+
+ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+SAMPLES = os.path.join(ROOT, "samples")
+
+
+def rgba(hex6, a=255):
+    return "#%s%02x" % (hex6.lstrip("#"), a)
+
+
+def stops(*pairs):
+    return [{"at": at, "color": rgba(c)} for at, c in pairs]
+
+
+def key(t, position, view, fov=60.0, up=(0.0, 1.0, 0.0)):
+    r = lambda v: [round(float(x), 3) for x in v]
+    return {"t": t, "position": r(position), "view": r(view), "up": r(up), "fov": fov}
+
+
+class Graph:
+    """A project under construction. Generators get an explicit `size` only where it differs
+    from the project's, so one scene function serves its own project and the intro."""
+
+    def __init__(self, description, size):
+        self.description = description
+        self.size = list(size)
+        self.nodes = []
+        self.links = []
+        self.outputs = []
+
+    def add(self, op, params=None, size=None, name=None, **inputs):
+        nid = len(self.nodes) + 1
+        node = {"id": nid, "op": op, "pos": [(nid - 1) % 8 * 220, (nid - 1) // 8 * 160]}
+        if name:
+            node["name"] = name
+        node["params"] = params or {}
+        if size is not None and list(size) != self.size:
+            node["size"] = list(size)
+        self.nodes.append(node)
+        for pin, src in inputs.items():
+            if src is not None:
+                self.links.append({"from": src, "to": nid, "input": pin.lstrip("_")})
+        return nid
+
+    def output(self, name, node):
+        self.outputs.append({"name": name, "node": node})
+
+    def doc(self):
+        return {
+            "format": "grotto-project",
+            "version": 1,
+            "description": self.description,
+            "size": self.size,
+            "nodes": self.nodes,
+            "links": self.links,
+            "outputs": self.outputs,
+        }
+
+
+def group(g, objects):
+    """Objects joined by nested groups of at most eight."""
+    while len(objects) > 1:
+        chunks = [objects[i : i + 8] for i in range(0, len(objects), 8)]
+        objects = [
+            g.add("group", **{"_%d" % (k + 1): o for k, o in enumerate(c)}) if len(c) > 1 else c[0]
+            for c in chunks
+        ]
+    return objects[0]
+
+
+def water_quad(g, material, x, y, z, scale):
+    """A flat square: a 2x2 constant as a terrain of height scale 0 (vertices at 0 and 1/2 of
+    the object's scale), drawn with a water material."""
+    flat = g.add("constant", {"colour": rgba("000000")}, size=[2, 2])
+    quad = g.add("terrain", {"scale": 0}, height=flat)
+    return g.add("object", {"x": x, "y": y, "z": z, "scale": scale}, mesh=quad, material=material)
+
+
+# --- Mountains (thesis §4.2.1, fig. 4.1) ---------------------------------------------------------
+
+
+def mountains(g):
+    s2 = [256, 256]
+    # Height: ridged peaks from the inverted Voronoi distance, midpoint detail, smoothed.
+    cells = g.add("voronoi", {"seed": 7, "count": 12}, size=s2)
+    peaks = g.add("invert", {}, _in=cells)
+    detail = g.add("midpoint", {"seed": 8, "smoothing": 1.8}, size=s2)
+    signed = g.add("remap", {"out_min": -0.24, "out_max": 0.1}, _in=detail)
+    height = g.add("add", {}, a=peaks, b=signed)
+    smooth = g.add("blur", {"radius": 0.004, "passes": 2}, _in=height)
+    clamped = g.add("clamp", {}, _in=smooth)
+    # Squared: wide valleys, steep peaks.
+    peaked = g.add("multiply", {}, a=clamped, b=clamped)
+    # Down to the plain at the edges (a 2D falloff is a vignette), so no cut edge shows.
+    island = g.add("falloff", {"inner": 0.36, "outer": 0.5}, _in=peaked)
+    # 256 x 256 samples: 2 * 255 * 255 = 130,050 triangles; heights 0..0.16 of the width.
+    terrain = g.add("terrain", {"scale": 0.16}, height=island)
+    # Rock detail: a grey cell pattern modulating the colours, bumped by the midpoint cracks.
+    grains = g.add("voronoi", {"seed": 4, "count": 40, "mode": 2}, size=s2)
+    grey = g.add("remap", {"out_min": 0.75, "out_max": 1}, _in=grains)
+    bump = g.add("normal_map", {"strength": 1.5}, height=detail)
+    rock = g.add("surface", {"scale": 0.9, "bump": 1, "specular": 0.05}, albedo=grey, normal=bump)
+    # Object space: heights 0..0.16, so the gradients' stops are fractions of that range.
+    material = g.add(
+        "terrain_material",
+        {
+            "altitude": stops(
+                (0.0, "3d5a2a"), (0.25, "56682e"), (0.42, "6e5a3c"), (0.62, "7a716a"),
+                (0.8, "f4f6fa"), (1.0, "ffffff"),
+            ),
+            "steep": stops((0.0, "4e4234"), (0.5, "5a534c"), (0.8, "8a8580"), (1.0, "b8b8bc")),
+            "low": 0.005,
+            "high": 0.15,
+            "steep_from": 0.25,
+            "steep_to": 0.6,
+        },
+        detail=rock,
+    )
+    land = g.add("object", {"x": -32, "z": -32, "scale": 64}, mesh=terrain, material=material)
+    # The plain around the range, out to where the fog has hidden it.
+    plain = g.add("terrain", {"scale": 0}, height=g.add("constant", {}, size=[2, 2]))
+    around = g.add("object", {"x": -500, "y": 0.01, "z": -500, "scale": 2000}, mesh=plain, material=material)
+    # The morning sky: a low sun ahead of the camera, pale haze at the horizon, clouds.
+    sun_at = {"azimuth": 0.1, "elevation": 0.09}
+    sky = g.add(
+        "sky",
+        dict(sun_at, horizon=rgba("e8dcca"), start=rgba("ffe6b8"), base=rgba("c4ccd6"),
+             end=rgba("7f9cc4"), exponent=3),
+        size=[128, 128],
+    )
+    sun = g.add("sun", dict(sun_at, size=0.004, colour=rgba("fff4dc")), sky=sky)
+    clouds = g.add("clouds", {"seed": 2, "coverage": 0.45, "density": 3}, sky=sun)
+    # A bird's-eye flight over the peaks, looking down and ahead.
+    camera = g.add(
+        "camera_path",
+        {
+            "keys": [
+                key(0, (-30, 15, 24), (0.7, -0.36, -0.55), 55),
+                key(5, (-18, 13.5, 13), (0.75, -0.42, -0.45), 55),
+                key(10, (-4, 12.5, 3), (0.8, -0.4, -0.35), 58),
+                key(16, (12, 14, -8), (0.75, -0.3, -0.5), 60),
+            ]
+        },
+    )
+    return g.add(
+        "scene",
+        dict(sun_at, duration=16, fade_in=1, fade_out=1, sun=rgba("fff0d8"), ambient=rgba("7a8499"),
+             fog=rgba("c4ccd6"), fog_density=0.016, fog_falloff=0.1, far=600),
+        objects=group(g, [land, around]),
+        camera=camera,
+        sky=clouds,
+    )
+
+
+# --- Seaside (thesis §4.2.2, fig. 4.2) -----------------------------------------------------------
+
+
+def seaside(g):
+    s2 = [256, 256]
+    hills = g.add("midpoint", {"seed": 31, "smoothing": 1.9}, size=s2)
+    gentle = g.add("blur", {"radius": 0.008, "passes": 2}, _in=hills)
+    shore = g.add("remap", {"in_min": 0.35}, _in=gentle)
+    clamped = g.add("clamp", {}, _in=shore)
+    # An island: the hills fall to the sea floor before the terrain's edges.
+    height = g.add("falloff", {"inner": 0.38, "outer": 0.5}, _in=clamped)
+    # 256 x 256: 130,050 triangles; heights 0..0.12 of the width, the flat floor under the sea.
+    terrain = g.add("terrain", {"scale": 0.12}, height=height)
+    material = g.add(
+        "terrain_material",
+        {
+            "altitude": stops((0.0, "a89a74"), (0.18, "d9c79c"), (0.3, "9aa45a"), (0.55, "5f8236"),
+                              (1.0, "3e5a26")),
+            "steep": stops((0.0, "b0a07a"), (0.4, "8a7a5c"), (1.0, "6b5d4a")),
+            "low": 0.0,
+            "high": 0.12,
+            "steep_from": 0.3,
+            "steep_to": 0.7,
+        },
+    )
+    land = g.add("object", {"x": -32, "y": -1.2, "z": -32, "scale": 64}, mesh=terrain,
+                 material=material)
+    # The sea: a 3D bump sequence (z is time) as ripples; reflection captured from the scene.
+    waves = g.add("perlin", {"seed": 12, "frequency": 4, "octaves": 3}, size=[32, 32, 16])
+    ripples = g.add("normal_map", {"strength": 3}, height=waves)
+    water = g.add(
+        "water_material",
+        {"colour": rgba("24506a", 200), "reflectivity": 0.75, "ripple_scale": 0.3,
+         "ripple_speed": 0.2, "ripple_strength": 0.12, "capture_height": 3},
+        ripples=ripples,
+    )
+    # The capture is taken above the quad's centre: put it out at sea, in front of the camera,
+    # not over the island (whose hills would then fill every reflection).
+    sea = water_quad(g, water, -150, 0, -110, 600)
+    # The sunset: the sun on the horizon, warm haze, deep blue opposite.
+    sun_at = {"azimuth": 0.55, "elevation": 0.01}
+    sky = g.add(
+        "sky",
+        dict(sun_at, horizon=rgba("ffb47a"), start=rgba("ffd08a"), base=rgba("d0806a"),
+             end=rgba("34406e"), exponent=2),
+        size=[128, 128],
+    )
+    sun = g.add("sun", dict(sun_at, size=0.01, colour=rgba("fff0c0"), glow=0.8), sky=sky)
+    clouds = g.add("clouds", {"seed": 9, "coverage": 0.35, "colour": rgba("ffc8a0")}, sky=sun)
+    camera = g.add("camera_path", {"keys": SEASIDE_KEYS})
+    return g.add(
+        "scene",
+        dict(sun_at, duration=16, fade_in=1, fade_out=1, sun=rgba("ffc890"), ambient=rgba("8a7480"),
+             fog=rgba("e0a888"), fog_density=0.012, fog_falloff=0.25, far=160),
+        objects=group(g, [land, sea]),
+        camera=camera,
+        sky=clouds,
+    )
+
+
+# Over the sea toward the coast, then down into a hillside (set from the height map).
+SEASIDE_KEYS = [
+    key(0, (14, 7, 34), (-22, -4, -34), 60),
+    key(5, (8, 5.5, 22), (-16, -2.5, -22), 60),
+    key(10, (0, 4, 12), (-8, -1, -12), 62),
+    key(14, (-5, 3.6, 5), (-3, -0.6, -5), 64),
+    key(16, (-7, 3.5, 2.5), (-1, -0.5, -2), 66),
+]
+
+
+def build(name, description, size, scene_fn):
+    g = Graph(description, size)
+    g.output(name, scene_fn(g))
+    return g
+
+
+def main():
+    projects = {
+        "mountains": build(
+            "mountains",
+            "Mountains scene: a Voronoi terrain (130,050 triangles) coloured by altitude and steepness, snow on the peaks, the morning sky, low fog, a bird's-eye camera path",
+            [256, 256],
+            mountains,
+        ),
+        "seaside": build(
+            "seaside",
+            "Seaside scene: midpoint hills (130,050 triangles) with sand and grass, a rippled sea reflecting the captured scene, the sunset sky, the camera diving into a hillside",
+            [256, 256],
+            seaside,
+        ),
+    }
+    paths = []
+    for name, g in projects.items():
+        path = os.path.join(SAMPLES, name + ".json")
+        with open(path, "w") as f:
+            json.dump(g.doc(), f, indent=2)
+        paths.append(path)
+    subprocess.run(
+        ["cargo", "run", "-q", "-p", "grotto-graph", "--example", "canonical", "--"] + paths,
+        cwd=ROOT,
+        check=True,
+    )
+
+
+if __name__ == "__main__":
+    main()
