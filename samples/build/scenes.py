@@ -246,6 +246,188 @@ SEASIDE_KEYS = [
 ]
 
 
+# --- The cave textures (samples/cave_textures.json, samples/layers_1d.json) ---------------------
+
+
+def cave_surfaces(g):
+    """Ceiling, floor and wall surfaces with their bump maps, and the 1D layers; made once per
+    graph (the intro's tunnel and cave share them)."""
+    memo = g.__dict__.setdefault("memo", {})
+    if "cave" in memo:
+        return memo["cave"]
+    s2 = [256, 256]
+    blobs = g.add("midpoint", {"seed": 41, "smoothing": 1.5}, size=s2)
+    cells = g.add("voronoi", {"seed": 42, "count": 90}, size=s2)
+    ceiling_h = g.add("multiply", {}, a=blobs, b=cells)
+    ceiling_c = g.add("gradient", {"stops": stops((0, "15120f"), (1, "6e6253"))}, _in=ceiling_h)
+    ceiling_n = g.add("normal_map", {"strength": 3}, height=ceiling_h)
+    streaks = g.add("perlin", {"seed": 43, "frequency": 2, "octaves": 6}, size=s2)
+    wall_h = g.add("warp", {"radius": 0.06, "repeat": 2}, _in=streaks)
+    wall_c = g.add("gradient", {"stops": stops((0, "2a241e"), (0.5, "5c5042"), (1, "8b7b66"))},
+                   _in=wall_h)
+    wall_n = g.add("normal_map", {"strength": 2}, height=wall_h)
+    pebbles = g.add("voronoi", {"seed": 44, "count": 200, "mode": 2}, size=s2)
+    floor_h = g.add("blur", {"radius": 0.004}, _in=pebbles)
+    floor_c = g.add("gradient", {"stops": stops((0, "1b1712"), (0.3, "4a4034"), (1, "7d6f5c"))},
+                    _in=floor_h)
+    floor_n = g.add("normal_map", {"strength": 2.5}, height=floor_h)
+    surface = lambda c, n: g.add("surface", {"scale": 0.08, "bump": 1.5, "specular": 0.1},
+                                 albedo=c, normal=n)
+    bands = g.add("midpoint", {"seed": 61, "smoothing": 1.4}, size=[256])
+    layers = g.add(
+        "gradient",
+        {"stops": stops((0, "3b2f24"), (0.2, "6e5841"), (0.4, "9c8466"), (0.55, "5a4a3a"),
+                        (0.75, "b5a184"), (1, "4d3f31"))},
+        _in=bands,
+    )
+    memo["cave"] = (surface(ceiling_c, ceiling_n), surface(floor_c, floor_n),
+                    surface(wall_c, wall_n), layers)
+    return memo["cave"]
+
+
+# --- Tunnel (thesis §4.2.3, fig. 4.3) ------------------------------------------------------------
+
+# The tunnel operator's parameters: the camera follows the same curve (tunnel_curve below).
+TUNNEL = {"seed": 3, "count": 1, "radius": 0.25 * 96 / 255, "wiggle": 0.5 * 26 / 255,
+          "frequency": 3}
+# The tunnel's volume in the world: object space [0, 1)^3 scaled by 40 around the origin.
+TUNNEL_AT, TUNNEL_SCALE = -20.0, 40.0
+
+
+def _mix32(x):
+    def poly(x):
+        h = (x + 1) & 0xFFFFFFFF
+        for _ in range(3):
+            h = (x * h + 1) & 0xFFFFFFFF
+        return (x * h) & 0xFFFFFFFF
+
+    h = poly(x ^ 0x9E3779B9)
+    h ^= h >> 15
+    h = poly(h)
+    h ^= h >> 13
+    h = poly(h)
+    return h ^ (h >> 16)
+
+
+def _hash3(seed, x, y, z):
+    m = _mix32
+    return m((x + m((y + m((z + m(seed)) & 0xFFFFFFFF)) & 0xFFFFFFFF)) & 0xFFFFFFFF)
+
+
+def _noise_1d(seed, stream, frequency, s):
+    total, norm, amp, f = 0.0, 0.0, 1.0, frequency
+    for o in range(4):
+        u = s * f
+        cell = math.floor(u)
+        t = u - cell
+        t = t * t * (3 - 2 * t)
+        i = int(cell) & 0xFFFFFFFF
+        a = (_hash3(seed, i, stream, o) >> 8) / 16777216.0
+        b = (_hash3(seed, (i + 1) & 0xFFFFFFFF, stream, o) >> 8) / 16777216.0
+        total += amp * (a + (b - a) * t)
+        norm += amp
+        amp *= 0.5
+        f *= 2
+    return total / norm
+
+
+def tunnel_curve(s, k=0):
+    """runtime::ops::tunnel_curve, in Python (object space)."""
+    seed, freq, wiggle = TUNNEL["seed"], TUNNEL["frequency"], TUNNEL["wiggle"]
+    r2, r6 = 1 / math.sqrt(2), 0.4082483
+    e1, e2 = (r2, -r2, 0.0), (r6, r6, -2 * r6)
+    theta = 4 * math.pi * _noise_1d(seed, 2 * k, freq, s)
+    rho = wiggle * _noise_1d(seed, 2 * k + 1, freq, s) * 4 * s * (1 - s)
+    c, sn = math.cos(theta), math.sin(theta)
+    return [s + rho * (c * e1[i] + sn * e2[i]) for i in range(3)]
+
+
+def tunnel_world(s):
+    return [TUNNEL_AT + TUNNEL_SCALE * v for v in tunnel_curve(s)]
+
+
+def facing(t):
+    """Yaw and pitch (degrees) that turn a shape's +z to the direction t."""
+    l = math.sqrt(sum(v * v for v in t))
+    t = [v / l for v in t]
+    return round(math.degrees(math.atan2(t[0], t[2])), 1), round(-math.degrees(math.asin(t[1])), 1)
+
+
+def tunnel_keys(s0=0.68, s1=0.33, count=12, duration=22.0):
+    keys = []
+    for i in range(count):
+        u = i / (count - 1)
+        s = s0 + (s1 - s0) * u
+        p = tunnel_world(s)
+        ahead = tunnel_world(s - 0.03)
+        keys.append(key(round(duration * u, 2), p, [a - b for a, b in zip(ahead, p)], 70))
+    return keys
+
+
+def tunnel(g):
+    s3 = [64, 64, 64]
+    rock = g.add("midpoint", {"seed": 81, "smoothing": 1.7}, size=s3)
+    solid = g.add("remap", {"out_min": 0.55}, _in=rock)
+    carved = g.add("tunnel", dict(TUNNEL), _in=solid)
+    # Closed: the tube's mouths at the cube's corners are filled with rock by inverting, a
+    # radial falloff (outside it everything is rock) and inverting back.
+    air = g.add("invert", {}, _in=carved)
+    inside = g.add("falloff", {"inner": 0.3, "outer": 0.42}, _in=air)
+    density = g.add("invert", {}, name="tunnel_density", _in=inside)
+    mesh = g.add("marching_tetrahedra", {}, volume=density)
+    ceiling, floor, wall, layers = cave_surfaces(g)
+    material = g.add("cave_material", {"layers_strength": 0.6, "layers_scale": 0.05},
+                     ceiling=ceiling, floor=floor, wall=wall, layers=layers)
+    walls = g.add("object", {}, mesh=mesh, material=material)
+    # Moss tufts: a static spray on the walls (no gravity, no lifetime), lifted off the rock by
+    # a random offset that drag stops within a few frames (coplanar quads would flicker).
+    moss = g.add(
+        "particles",
+        {"seed": 5, "count": 2500, "rate": 0, "lifetime": 0, "spread": 0.25, "gravity": 0,
+         "drag": 64, "size": 0.0035, "size_end": 0.0035, "colour": rgba("4f7a2a"),
+         "colour_end": rgba("6f9a3a"), "facing": 1},
+        surface=mesh,
+    )
+    # A cobweb across the tube near its end, anchored to the walls (its own +z along the tube).
+    s_web = 0.305
+    p, q = tunnel_curve(s_web), tunnel_curve(s_web + 0.01)
+    yaw, pitch = facing([a - b for a, b in zip(q, p)])
+    # Meshes are drawn opaque (alpha is not used), so the threads are bright cell borders on
+    # black, projected on the web's cells.
+    net = g.add("voronoi", {"seed": 6, "count": 40, "mode": 2}, size=[128, 128])
+    threads = g.add("remap", {"in_max": 0.04, "out_min": 1, "out_max": 0}, _in=net)
+    web_material = g.add("surface", {"colour": rgba("d8d8d0"), "scale": 0.6, "specular": 0.3},
+                         albedo=g.add("clamp", {}, _in=threads))
+    web = g.add(
+        "cobweb",
+        {"spokes": 12, "rings": 6, "radius": 0.06, "tension": 0.1, "gravity": 0.05, "substeps": 2, "x": round(p[0], 4), "y": round(p[1], 4), "z": round(p[2], 4),
+         "yaw": yaw, "pitch": pitch},
+        volume=density,
+        material=web_material,
+    )
+    cave = g.add("transform", {"x": TUNNEL_AT, "y": TUNNEL_AT, "z": TUNNEL_AT,
+                               "scale": TUNNEL_SCALE}, objects=group(g, [walls, moss, web]))
+    # Water flooding the tube's lower end; its capture is taken inside the tube, above the
+    # quad's centre.
+    end = tunnel_world(0.3)
+    pool = g.add("water_material", {"colour": rgba("1a3038", 220), "reflectivity": 0.6,
+                                    "ripple_scale": 0.2, "ripple_strength": 0.3,
+                                    "capture_height": 1.5})
+    water = water_quad(g, pool, round(end[0] - 10, 2), TUNNEL_WATER, round(end[2] - 10, 2), 40)
+    camera = g.add("camera_path", {"keys": tunnel_keys()})
+    return g.add(
+        "scene",
+        {"duration": 22, "fade_in": 1, "fade_out": 1, "azimuth": 0.3, "elevation": 0.15,
+         "sun": rgba("c8b8a0"), "ambient": rgba("3a3430"), "fog": rgba("0c0a08"),
+         "fog_density": 0.04, "far": 80},
+        objects=group(g, [cave, water]),
+        camera=camera,
+    )
+
+
+TUNNEL_WATER = -8.5
+
+
 def build(name, description, size, scene_fn):
     g = Graph(description, size)
     g.output(name, scene_fn(g))
@@ -265,6 +447,12 @@ def main():
             "Seaside scene: midpoint hills (130,050 triangles) with sand and grass, a rippled sea reflecting the captured scene, the sunset sky, the camera diving into a hillside",
             [256, 256],
             seaside,
+        ),
+        "tunnel": build(
+            "tunnel",
+            "Tunnel scene: a tube carved through 3D noise and closed at both ends, meshed by marching tetrahedra, cave textures triplanar, moss tufts, a cobweb, water at its end",
+            [64, 64, 64],
+            tunnel,
         ),
     }
     paths = []
