@@ -3,7 +3,7 @@
 # it to target/screenshot.png. Needs xvfb, imagemagick, mesa-vulkan-drivers, libvulkan1.
 # Usage: scripts/screenshot.sh [release|debug|test]  (default: debug; test = the test profile, whose
 # libraries `cargo test` has already built)
-# SCREENSHOT_PROJECT=samples/cave.json opens that project instead of the embedded rock sample;
+# SCREENSHOT_PROJECT=samples/rock_lump.json opens that project instead of the embedded rock sample;
 # SCREENSHOT_WAIT=seconds (default 12) is how long the editor runs before the picture.
 set -euo pipefail
 cd "$(dirname "$0")/.."

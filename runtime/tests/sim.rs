@@ -22,7 +22,7 @@ use grotto_runtime::{
     Value, digest,
 };
 
-/// The cave sample's volume graph (`samples/cave.json`): 3D midpoint noise (seed 71, smoothing
+/// The cave sample's volume graph (`samples/rock_lump.json`): 3D midpoint noise (seed 71, smoothing
 /// 1.6), a box blur (radius 0.03), a radial falloff (0.2 to 0.48), at `n³`; meshed there at 0.45.
 fn cave_density(e: &mut Encoder, n: u32) {
     e.size(3, [n, n, n]);

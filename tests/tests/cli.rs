@@ -123,7 +123,7 @@ fn the_readme_walkthrough_compiles_inspects_renders_and_embeds_in_c() {
 #[test]
 fn json_summaries_parse_and_agree_with_the_files() {
     let dir = scratch("json");
-    let cave = root().join("samples/cave.json");
+    let cave = root().join("samples/rock_lump.json");
     let gbc = dir.join("cave.gbc");
     let c: serde_json::Value =
         serde_json::from_str(&ok(&grotto(&[&"compile", &cave, &"-o", &gbc, &"--json"]))).unwrap();
@@ -316,7 +316,7 @@ fn bad_arguments_are_user_errors() {
         &grotto(&[&"render", &rock, &"--out", &out, &"--mesh-texture", &"nope"]),
         &["rock.json", "nope"],
     );
-    let cave = root().join("samples/cave.json");
+    let cave = root().join("samples/rock_lump.json");
     user_error(
         &grotto(&[
             &"render",
@@ -326,7 +326,7 @@ fn bad_arguments_are_user_errors() {
             &"--mesh-texture",
             &"density",
         ]),
-        &["cave.json", "\"density\" is not a 1D or 2D texture"],
+        &["rock_lump.json", "\"density\" is not a 1D or 2D texture"],
     );
     assert!(!out.exists(), "refused before anything ran or was written");
     let o = grotto(&[&"render", &rock, &"--out", &out, &"--format", &"jpeg"]);
@@ -348,7 +348,7 @@ fn no_input_makes_it_panic_abort_or_crash() {
     let gbc = dir.join("cave.gbc");
     ok(&grotto(&[
         &"compile",
-        &root().join("samples/cave.json"),
+        &root().join("samples/rock_lump.json"),
         &"-o",
         &gbc,
     ]));

@@ -191,7 +191,7 @@ fn exr_holds_the_exact_floats_and_half_floats_round_to_nearest() {
 
 #[test]
 fn run_and_render_write_identical_files_at_any_thread_count() {
-    let sample = root().join("samples/cave.json");
+    let sample = root().join("samples/rock_lump.json");
     let dir = scratch("repro");
     let gbc = dir.join("cave.gbc");
     ok(&grotto(&[&"compile", &sample, &"-o", &gbc]));

@@ -93,7 +93,7 @@ fn a_project_is_replaced_only_with_force() {
     let dir = scratch("force");
     let rock = root().join("samples/rock.json");
     let other = dir.join("other.json");
-    std::fs::copy(root().join("samples/cave.json"), &other).unwrap();
+    std::fs::copy(root().join("samples/rock_lump.json"), &other).unwrap();
     user_error(
         &grotto(&[&"compile", &rock, &"-o", &other]),
         &["other.json", "is a Grotto project", "--force"],

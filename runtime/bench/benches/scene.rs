@@ -126,7 +126,7 @@ fn scene(c: &mut Criterion) {
     g.finish();
 }
 
-/// The cave sample's volume (`samples/cave.json`: midpoint noise, blur, falloff) at 64³, its
+/// The cave sample's volume (`samples/rock_lump.json`: midpoint noise, blur, falloff) at 64³, its
 /// marching-tetrahedra mesh as an object, a waterfall of 5,000 particles (1,000 born a second,
 /// living 5 s) and three 32 × 32 carpets hung over the rock, all colliding with the volume;
 /// 600 s long.

@@ -163,7 +163,7 @@ fn a_library_with_only_rocks_operators_runs_rock_and_refuses_cave() {
     let lib = target.join("debug/libgrotto_capi.a");
     intro_matches_grotto_run("rock", &lib, &dir);
 
-    let (cave, header) = program_and_header("cave", &dir);
+    let (cave, header) = program_and_header("rock_lump", &dir);
     let cave_program = Program::decode(&std::fs::read(&cave).unwrap()).unwrap();
     let (opcode, offset) = first_missing(&cave_program, &names).expect("cave uses more");
     let exe = dir.join("intro-cave");
