@@ -2,7 +2,8 @@
 //! largest axis, as meshes and simulations use them), the y intervals where the density is
 //! below the threshold. A helper for placing cameras, emitters and anchors in cave samples.
 //!
-//! `cargo run -p grotto-graph --example probe -- FILE.json NODE_NAME THRESHOLD [COLUMNS]`
+//! `cargo run -p grotto-graph --example probe -- FILE.json NODE_NAME THRESHOLD [COLUMNS | X,Z…]`
+//! (a number: that many columns a side; pairs such as `0.4,0.6`: those columns)
 
 #![allow(clippy::print_stdout)] // reason: a command-line example reports on stdout
 
@@ -17,7 +18,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Err("usage: probe FILE.json NODE_NAME THRESHOLD [COLUMNS]".into());
     };
     let threshold: f32 = threshold.parse()?;
-    let columns: usize = rest.first().map_or(Ok(16), |c| c.parse())?;
+    let pairs: Vec<[f32; 2]> = rest
+        .iter()
+        .filter_map(|a| a.split_once(','))
+        .map(|(x, z)| Ok::<_, std::num::ParseFloatError>([x.parse()?, z.parse()?]))
+        .collect::<Result<_, _>>()?;
+    let columns: usize = match rest.first() {
+        Some(c) if pairs.is_empty() => c.parse()?,
+        _ => 16,
+    };
     let g = project::load(Path::new(file))?.graph;
     let (&id, _) = g
         .nodes
@@ -31,10 +40,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let n = size.iter().copied().max().unwrap_or(1) as f32;
     let s = Sampler::new(field, 0);
     println!("size {size:?}; y spans 0..{:.4} in object space", size[1] as f32 / n);
-    for j in 0..columns {
-        for i in 0..columns {
-            let x = (i as f32 + 0.5) / columns as f32 * size[0] as f32 / n;
-            let z = (j as f32 + 0.5) / columns as f32 * size[2] as f32 / n;
+    let grid: Vec<[f32; 2]> = (0..columns * columns)
+        .map(|k| {
+            let (i, j) = (k % columns, k / columns);
+            [
+                (i as f32 + 0.5) / columns as f32 * size[0] as f32 / n,
+                (j as f32 + 0.5) / columns as f32 * size[2] as f32 / n,
+            ]
+        })
+        .collect();
+    {
+        for [x, z] in if pairs.is_empty() { grid } else { pairs } {
             let mut line = format!("x {x:.3} z {z:.3}:");
             let mut start: Option<f32> = None;
             let steps = size[1] * 4;

@@ -271,7 +271,7 @@ def cave_surfaces(g):
     floor_c = g.add("gradient", {"stops": stops((0, "1b1712"), (0.3, "4a4034"), (1, "7d6f5c"))},
                     _in=floor_h)
     floor_n = g.add("normal_map", {"strength": 2.5}, height=floor_h)
-    surface = lambda c, n: g.add("surface", {"scale": 0.08, "bump": 1.5, "specular": 0.1},
+    surface = lambda c, n: g.add("surface", {"scale": 0.12, "bump": 1.5, "specular": 0.1},
                                  albedo=c, normal=n)
     bands = g.add("midpoint", {"seed": 61, "smoothing": 1.4}, size=[256])
     layers = g.add(
@@ -280,6 +280,7 @@ def cave_surfaces(g):
                         (0.75, "b5a184"), (1, "4d3f31"))},
         _in=bands,
     )
+    memo["wall_albedo"] = wall_c
     memo["cave"] = (surface(ceiling_c, ceiling_n), surface(floor_c, floor_n),
                     surface(wall_c, wall_n), layers)
     return memo["cave"]
@@ -428,6 +429,142 @@ def tunnel(g):
 TUNNEL_WATER = -8.5
 
 
+# --- Cave (thesis §4.2.3, figs 4.4-4.6) ----------------------------------------------------------
+
+# The cave's volume: 64 x 40 x 64 samples, object space x, z in [0, 1), y in [0, 0.625), placed
+# so that its centre is the world's origin.
+CAVE_SIZE = [64, 40, 64]
+CAVE_SCALE = 40.0
+CAVE_AT = [-20.0, -12.5, -20.0]
+# The flood level, world y (object y = (y + 12.5) / 40).
+CAVE_WATER = -4.5
+
+
+def cave_world(p):
+    return [CAVE_AT[i] + CAVE_SCALE * p[i] for i in range(3)]
+
+
+def cave(g):
+    rock = g.add("midpoint", {"seed": 71, "smoothing": 1.5}, size=CAVE_SIZE)
+    smooth = g.add("blur", {"radius": 0.012}, _in=rock)
+    # Air where noise x falloff > 1/2: the falloff is 0 from 0.48 of the way to each face, so
+    # the air is enclosed by rock on every side and the mesh has no opening to the outside.
+    raised = g.add("remap", {"out_min": 0.35, "out_max": 1.6}, _in=smooth)
+    air = g.add("falloff", {"inner": 0.12, "outer": 0.48}, _in=raised)
+    density = g.add("invert", {}, name="cave_density", _in=air)
+    mesh = g.add("marching_tetrahedra", {}, volume=density)
+    ceiling, floor, wall, layers = cave_surfaces(g)
+    # Caustics (samples/caustics_3d.json): Voronoi cell borders, animated through z.
+    cells = g.add("voronoi", {"seed": 51, "count": 48, "mode": 2}, size=[64, 64, 32])
+    bright = g.add("remap", {"in_min": 0.75, "out_min": 0}, _in=g.add("invert", {}, _in=cells))
+    caustics = g.add("clamp", {}, _in=bright)
+    # Moisture: dry at the start; the waterfalls wet the rock where they hit.
+    moisture = g.add("constant", {"colour": rgba("000000")}, size=[32, 20, 32])
+    material = g.add(
+        "cave_material",
+        {"layers_strength": 0.7, "layers_scale": 0.05, "caustics_strength": 0.6,
+         "caustics_scale": 0.08, "caustics_speed": 0.3, "moisture_strength": 0.9},
+        ceiling=ceiling, floor=floor, wall=wall, layers=layers, caustics=caustics,
+        moisture=moisture,
+    )
+    walls = g.add("object", {}, mesh=mesh, material=material)
+    systems = [walls]
+    # Two waterfalls from under the ceiling into the lake (placed with the probe example:
+    # `cargo run -p grotto-graph --example probe -- samples/cave.json cave_density 0.5 20`),
+    # bouncing off ledges and wetting the rock.
+    for seed, (x, y, z), (dx, dz), (vx, vz) in [
+        (1, (0.30, 0.425, 0.47), (0.0, 0.06), (0.03, 0.0)),
+        (2, (0.60, 0.44, 0.62), (0.04, 0.0), (-0.01, -0.02)),
+    ]:
+        systems.append(g.add(
+            "particles",
+            {"seed": seed, "count": 1600, "rate": 1500, "lifetime": 1, "lifetime_spread": 0.1,
+             "x": x, "y": y, "z": z, "dx": dx, "dz": dz, "vx": vx, "vz": vz, "spread": 0.01,
+             "gravity": 0.5, "size": 0.0015, "size_end": 0.003, "colour": rgba("a0c0d8", 120),
+             "colour_end": rgba("c8e0f0", 30), "blend": 1, "wetting": 0.05},
+            volume=density, moisture=moisture,
+        ))
+    # Bubbles rising from the lake's floor to its surface.
+    systems.append(g.add(
+        "particles",
+        {"seed": 3, "count": 300, "rate": 400, "lifetime": 0.6, "x": 0.38, "y": 0.155,
+         "z": 0.42, "dx": 0.1, "dz": 0.06, "vy": 0.03, "spread": 0.01, "gravity": -0.15,
+         "size": 0.002, "size_end": 0.004, "colour": rgba("e0f0ff", 180),
+         "colour_end": rgba("ffffff", 60)},
+    ))
+    # Lianas hanging from the ceiling, away from the camera's arc.
+    stem = g.add("surface", {"colour": rgba("5a4a2a"), "specular": 0.05})
+    for seed, (x, y, z) in enumerate([(0.45, 0.435, 0.45), (0.55, 0.425, 0.40),
+                                      (0.50, 0.435, 0.56), (0.33, 0.435, 0.38)]):
+        systems.append(g.add(
+            "liana",
+            {"segments": 12, "leaves": 2, "gravity": 0.5, "x": x, "y": y, "z": z,
+             "leaf_size": 0.006, "leaf_colour": rgba("3a6a24"), "seed": seed,
+             "yaw": 40 * seed},
+            volume=density, material=stem,
+        ))
+    # Three carpets hung by their top edge along the walls, facing the middle.
+    weave = g.add("voronoi", {"seed": 21, "count": 30}, size=[128, 128])
+    pattern = g.add("gradient", {"stops": stops((0, "f0c040"), (0.3, "c04018"), (0.6, "6a1810"),
+                                                (1, "201010"))}, _in=weave)
+    cloth = g.add("surface", {"scale": 0.4, "bump": 0, "specular": 0.05}, albedo=pattern)
+    for (x, y, z), yaw in [((0.5, 0.405, 0.3), 0), ((0.7, 0.39, 0.5), -90),
+                           ((0.3, 0.415, 0.62), 121)]:
+        systems.append(g.add(
+            "carpet",
+            {"columns": 12, "rows": 14, "width": 0.08, "height": 0.1, "gravity": 0.5,
+             "x": x, "y": y, "z": z, "yaw": yaw},
+            volume=density, material=cloth,
+        ))
+    # A heap of crates on the dry floor, thrown about the cave at 16 s.
+    crate = g.add("surface", {"colour": rgba("c89858"), "scale": 0.5, "specular": 0.1},
+                  albedo=wall_albedo(g))
+    systems.append(g.add(
+        "boxes",
+        {"seed": 7, "count": 24, "size": 1 / 48, "x": 0.63, "y": 0.228, "z": 0.3,
+         "explode_at": 16, "strength": 0.4, "up": 0.6, "spin": 1},
+        volume=density, material=crate,
+    ))
+    cave = g.add("transform", {"x": CAVE_AT[0], "y": CAVE_AT[1], "z": CAVE_AT[2],
+                               "scale": CAVE_SCALE}, objects=group(g, systems))
+    pool = g.add("water_material", {"colour": rgba("184050", 160), "reflectivity": 0.5,
+                                    "ripple_scale": 0.15, "ripple_strength": 0.25,
+                                    "capture_height": 3})
+    water = water_quad(g, pool, -20, CAVE_WATER, -20, 80)
+    camera = g.add("camera_path", {"keys": CAVE_KEYS})
+    return g.add(
+        "scene",
+        {"duration": 20, "fade_in": 1, "fade_out": 1.5, "azimuth": 0.15, "elevation": 0.2,
+         "sun": rgba("d0d8d8"), "ambient": rgba("5a5448"), "fog": rgba("080c10"),
+         "fog_density": 0.03, "far": 80},
+        objects=group(g, [cave, water]),
+        camera=camera,
+    )
+
+
+def wall_albedo(g):
+    """The wall texture's colour node (made by cave_surfaces)."""
+    cave_surfaces(g)
+    return g.memo["wall_albedo"]
+
+
+def cave_keys(count=6, duration=20.0, radius=5.0):
+    """A slow arc around the cave's middle, looking ahead and a little inward and down."""
+    keys = []
+    for i in range(count):
+        u = i / (count - 1)
+        a = math.pi * (0.25 + 1.1 * u)
+        p = (radius * math.cos(a), 1.2 - 1.4 * u, radius * math.sin(a))
+        ahead = (-math.sin(a), 0, math.cos(a))
+        view = [ahead[k] * 0.8 - p[k] / radius * 0.5 for k in range(3)]
+        view[1] = -0.25
+        keys.append(key(round(duration * u, 2), p, view, 72))
+    return keys
+
+
+CAVE_KEYS = cave_keys()
+
+
 def build(name, description, size, scene_fn):
     g = Graph(description, size)
     g.output(name, scene_fn(g))
@@ -453,6 +590,12 @@ def main():
             "Tunnel scene: a tube carved through 3D noise and closed at both ends, meshed by marching tetrahedra, cave textures triplanar, moss tufts, a cobweb, water at its end",
             [64, 64, 64],
             tunnel,
+        ),
+        "cave": build(
+            "cave",
+            "Cave scene: the partly flooded cave seen from inside, marching tetrahedra, triplanar cave textures, caustics and moisture, waterfalls, bubbles, lianas, carpets and a heap of boxes that explodes",
+            CAVE_SIZE,
+            cave,
         ),
     }
     paths = []
