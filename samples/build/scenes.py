@@ -565,6 +565,23 @@ def cave_keys(count=6, duration=20.0, radius=5.0):
 CAVE_KEYS = cave_keys()
 
 
+# --- The intro (SPEC S9, S11): the four scenes in a row, fading, under a title ---------------
+
+
+def intro(g):
+    scenes = [mountains(g), seaside(g), tunnel(g), cave(g)]
+    played = g.add("sequence", {}, **{"_%d" % (k + 1): s for k, s in enumerate(scenes)})
+    captions = None
+    for text, start, duration, y, size in [
+        ("GROTTO", 1.5, 4.5, 0.42, 0.12),
+        ("PODLE T. MILETA, BRNO 2012", 2.5, 3.5, 0.58, 0.045),
+        ("KONEC", 70, 3, 0.5, 0.08),
+    ]:
+        captions = g.add("text", {"text": text, "start": start, "duration": duration, "y": y,
+                                  "size": size, "fade": 0.75}, before=captions)
+    return g.add("timeline", {}, scenes=played, captions=captions)
+
+
 def build(name, description, size, scene_fn):
     g = Graph(description, size)
     g.output(name, scene_fn(g))
@@ -596,6 +613,12 @@ def main():
             "Cave scene: the partly flooded cave seen from inside, marching tetrahedra, triplanar cave textures, caustics and moisture, waterfalls, bubbles, lianas, carpets and a heap of boxes that explodes",
             CAVE_SIZE,
             cave,
+        ),
+        "intro": build(
+            "intro",
+            "The intro: mountains, seaside, tunnel and cave in one timeline with fades, a title and an end caption",
+            [256, 256],
+            intro,
         ),
     }
     paths = []
