@@ -39,7 +39,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let size = field.shape().size;
     let n = size.iter().copied().max().unwrap_or(1) as f32;
     let s = Sampler::new(field, 0);
-    println!("size {size:?}; y spans 0..{:.4} in object space", size[1] as f32 / n);
+    println!(
+        "size {size:?}; y spans 0..{:.4} in object space",
+        size[1] as f32 / n
+    );
     let grid: Vec<[f32; 2]> = (0..columns * columns)
         .map(|k| {
             let (i, j) = (k % columns, k / columns);

@@ -588,7 +588,38 @@ def build(name, description, size, scene_fn):
     return g
 
 
+TEXTURES = ("generator", "color", "combine", "filter", "warp")
+
+
+def sizes_table():
+    """The bytes of each scene by class, as `grotto info --json` reports them (a Markdown
+    table for samples/README.md)."""
+    grotto = os.path.join(ROOT, "target", "debug", "grotto")
+    rows = ["| project | textures | geometry | materials | sky | scene parts (camera keys, captions) | raw total | LZMA-packed |",
+            "|---|---|---|---|---|---|---|---|"]
+    raw_sum = 0
+    for name in ["mountains", "seaside", "tunnel", "cave", "intro"]:
+        out = subprocess.run([grotto, "info", os.path.join("samples", name + ".json"), "--json"],
+                             cwd=ROOT, check=True, capture_output=True, text=True).stdout
+        d = json.loads(out)
+        c = d["classes"]
+        get = lambda *ks: sum(c.get(k, {}).get("bytes", 0) for k in ks)
+        keys = sum(n["bytes"] for n in d["nodes"] if n["operator"] == "camera_path")
+        texts = sum(n["bytes"] for n in d["nodes"] if n["operator"] == "text")
+        if name != "intro":
+            raw_sum += d["bytes"]
+        rows.append("| %s.json | %d | %d | %d | %d | %d (%d, %d) | %d | %d |" % (
+            name, get(*TEXTURES), get("geometry"), get("material"), get("sky"), get("scene"),
+            keys, texts, d["bytes"], d["packed_bytes"]))
+    rows.append("")
+    rows.append("The four scenes alone: %d bytes raw." % raw_sum)
+    return "\n".join(rows)
+
+
 def main():
+    if sys.argv[1:] == ["--sizes"]:
+        print(sizes_table())
+        return
     projects = {
         "mountains": build(
             "mountains",
