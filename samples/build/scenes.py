@@ -154,18 +154,8 @@ def mountains(g):
     )
     sun = g.add("sun", dict(sun_at, size=0.004, colour=rgba("fff4dc")), sky=sky)
     clouds = g.add("clouds", {"seed": 2, "coverage": 0.45, "density": 3}, sky=sun)
-    # A bird's-eye flight over the peaks, looking down and ahead.
-    camera = g.add(
-        "camera_path",
-        {
-            "keys": [
-                key(0, (-30, 15, 24), (0.7, -0.36, -0.55), 55),
-                key(5, (-18, 13.5, 13), (0.75, -0.42, -0.45), 55),
-                key(10, (-4, 12.5, 3), (0.8, -0.4, -0.35), 58),
-                key(16, (12, 14, -8), (0.75, -0.3, -0.5), 60),
-            ]
-        },
-    )
+    # A bird's-eye flight around the range's south side, looking down at its middle.
+    camera = g.add("camera_path", {"keys": mountain_keys()})
     return g.add(
         "scene",
         dict(sun_at, duration=16, fade_in=1, fade_out=1, sun=rgba("fff0d8"), ambient=rgba("7a8499"),
@@ -174,6 +164,18 @@ def mountains(g):
         camera=camera,
         sky=clouds,
     )
+
+
+def mountain_keys(count=5, duration=16.0):
+    keys = []
+    for i in range(count):
+        u = i / (count - 1)
+        a = math.radians(150 - 110 * u)
+        r, y = 27 - 4 * u, 15 - 2 * math.sin(math.pi * u)
+        p = (r * math.cos(a), y, r * math.sin(a))
+        target = (0, 3, -4)
+        keys.append(key(round(duration * u, 2), p, [t - q for t, q in zip(target, p)], 55))
+    return keys
 
 
 # --- Seaside (thesis §4.2.2, fig. 4.2) -----------------------------------------------------------
@@ -618,6 +620,13 @@ def sizes_table():
 
 def main():
     if sys.argv[1:] == ["--sizes"]:
+        # The table between the markers of samples/README.md, rewritten.
+        readme = os.path.join(SAMPLES, "README.md")
+        text = open(readme).read()
+        head, rest = text.split("<!-- scene sizes -->\n", 1)
+        _, tail = rest.split("<!-- /scene sizes -->", 1)
+        with open(readme, "w") as f:
+            f.write(head + "<!-- scene sizes -->\n" + sizes_table() + "\n<!-- /scene sizes -->" + tail)
         print(sizes_table())
         return
     projects = {
