@@ -464,7 +464,7 @@ def cave(g):
     moisture = g.add("constant", {"colour": rgba("000000")}, size=[32, 20, 32])
     material = g.add(
         "cave_material",
-        {"layers_strength": 0.7, "layers_scale": 0.05, "caustics_strength": 0.6,
+        {"layers_strength": 0.7, "layers_scale": 0.05, "caustics_strength": 1,
          "caustics_scale": 0.08, "caustics_speed": 0.3, "moisture_strength": 0.9},
         ceiling=ceiling, floor=floor, wall=wall, layers=layers, caustics=caustics,
         moisture=moisture,
