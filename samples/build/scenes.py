@@ -211,7 +211,7 @@ def seaside(g):
     water = g.add(
         "water_material",
         {"colour": rgba("24506a", 200), "reflectivity": 0.75, "ripple_scale": 0.3,
-         "ripple_speed": 0.2, "ripple_strength": 0.12, "capture_height": 3},
+         "ripple_speed": 0.2, "ripple_strength": 0.12, "capture_height": 12},
         ripples=ripples,
     )
     # The capture is taken above the quad's centre: put it out at sea, in front of the camera,
@@ -231,7 +231,7 @@ def seaside(g):
     return g.add(
         "scene",
         dict(sun_at, duration=16, fade_in=1, fade_out=1, sun=rgba("ffc890"), ambient=rgba("8a7480"),
-             fog=rgba("e0a888"), fog_density=0.012, fog_falloff=0.25, far=160),
+             fog=rgba("e0a888"), fog_density=0.012, fog_falloff=0.25, far=400),
         objects=group(g, [land, sea]),
         camera=camera,
         sky=clouds,
