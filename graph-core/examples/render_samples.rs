@@ -1,4 +1,5 @@
-//! Renders every output of every sample project to 8-bit PNGs, for looking at.
+//! Renders every output of every sample project to 8-bit PNGs, for looking at (scene samples
+//! are named, not drawn: `grotto-player` plays them).
 //!
 //! `cargo run --release -p grotto-graph --example render_samples -- [OUT_DIR]`
 
@@ -40,6 +41,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     o.name,
                     m.triangle_count(),
                     m.vertex_count()
+                );
+                continue;
+            }
+            let kind = v.value.kind();
+            if kind.is_scene_part() {
+                // Scenes and timelines are played (grotto-player), not drawn as a picture.
+                println!(
+                    "{stem}/{}: {}, played by grotto-player",
+                    o.name,
+                    kind.text()
                 );
                 continue;
             }
