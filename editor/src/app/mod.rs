@@ -20,6 +20,7 @@ use crate::feedback::Feedback;
 use crate::files::{self, Autosave, PathDialog, Purpose};
 use crate::inspector;
 use crate::mesh_tab::MeshTab;
+use crate::scene_tab::SceneTab;
 use crate::viewer2d::Viewer2d;
 use crate::worker::Worker;
 
@@ -31,6 +32,8 @@ pub enum ViewTab {
     TwoD,
     /// Meshes, and 2D fields as height maps (see `mesh_tab.rs`).
     ThreeD,
+    /// Scenes and timelines, played (see `scene_tab.rs`).
+    Scene,
 }
 
 /// Something that would discard unsaved changes, waiting for the user's answer.
@@ -64,6 +67,7 @@ pub struct EditorApp {
     pub viewed: Option<NodeId>,
     pub viewer2d: Viewer2d,
     pub mesh_tab: MeshTab,
+    pub scene_tab: SceneTab,
     pub tab: ViewTab,
     /// The Space/Tab add-node popup and where it opened (screen).
     pub add_popup: Option<(AddMenu, Pos2)>,
@@ -115,6 +119,7 @@ impl EditorApp {
             viewed: None,
             viewer2d: Viewer2d::default(),
             mesh_tab: MeshTab::default(),
+            scene_tab: SceneTab::default(),
             tab: ViewTab::TwoD,
             add_popup: None,
             gesture: 0,
@@ -391,6 +396,7 @@ impl EditorApp {
         ui.horizontal(|ui| {
             ui.selectable_value(&mut self.tab, ViewTab::TwoD, "2D");
             ui.selectable_value(&mut self.tab, ViewTab::ThreeD, "3D");
+            ui.selectable_value(&mut self.tab, ViewTab::Scene, "Scene");
             if let Some(v) = self.viewed {
                 ui.weak(format!("viewing {v}"));
             }
@@ -413,6 +419,13 @@ impl EditorApp {
                 ViewTab::ThreeD => {
                     self.mesh_tab
                         .ui(ui, &self.doc.graph, &self.feedback, value.as_ref())
+                }
+                ViewTab::Scene => {
+                    let error = self
+                        .viewed
+                        .and_then(|v| self.feedback.node(v))
+                        .and_then(|f| f.error.clone());
+                    self.scene_tab.ui(ui, value.as_ref(), error.as_deref());
                 }
             }
         });
@@ -553,6 +566,7 @@ impl eframe::App for EditorApp {
             && let Some(render_state) = frame.wgpu_render_state()
         {
             self.mesh_tab.attach(render_state);
+            self.scene_tab.attach(render_state);
         }
         EditorApp::ui(self, ui);
     }

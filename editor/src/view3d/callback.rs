@@ -36,6 +36,9 @@ pub(crate) struct ViewTarget {
 }
 
 impl ViewTarget {
+    /// The target's colour format.
+    pub(crate) const FORMAT: wgpu::TextureFormat = FORMAT;
+
     /// A target of `size` pixels, registered with egui under `reuse` (when given) or a new id.
     pub(crate) fn new(
         render_state: &egui_wgpu::RenderState,

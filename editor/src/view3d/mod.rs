@@ -45,6 +45,7 @@ mod viewer;
 
 use std::sync::Arc;
 
+pub(crate) use callback::ViewTarget;
 pub use camera::{Aabb, MAX_PITCH, OrbitCamera};
 pub use geometry::{HEIGHT_MAP_SCALE, MeshError, height_map_mesh, lumpy_ball, uv_sphere};
 pub use grotto_render::{MeshError as RenderMeshError, PreparedMesh, edge_indices, prepare_mesh};

@@ -1,0 +1,360 @@
+//! The viewer panel's "Scene" tab: the viewed scene or timeline node played live through
+//! `grotto-render`, the player's renderer — play/pause, a time scrubber with the scene boundaries
+//! marked, the current time and the cost of a frame, and a loop range.
+//!
+//! The runtime says what is on screen at `t` (`Intro::frame_into`), so the tab only keeps a
+//! time. When the viewed value changes (an edit anywhere upstream, re-evaluated by the worker
+//! through graph-core's cache), the intro is rebuilt from the new value and the time is kept;
+//! a value that cannot be played keeps the last good intro on screen with the error above it.
+//! Simulated systems are stepped from the scene's start, with snapshots, so scrubbing back is
+//! cheap; after an edit the first frame replays the simulation up to the current time (on the UI
+//! thread, for now).
+
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use egui::Ui;
+use egui_wgpu::wgpu;
+use grotto_render::Renderer;
+use grotto_runtime::{Frame, Intro, Kind, Value};
+
+use crate::view3d::ViewTarget;
+
+/// What the paint callback draws: written by [`SceneTab::ui`], drawn in `prepare()`.
+struct Shared {
+    renderer: Renderer,
+    intro: Option<Intro>,
+    frame: Frame,
+    target: Option<ViewTarget>,
+}
+
+/// The GPU side, once eframe has a wgpu device.
+struct Gpu {
+    render_state: egui_wgpu::RenderState,
+    shared: Arc<Mutex<Shared>>,
+    samples: u32,
+}
+
+/// The Scene tab's state.
+#[derive(Default)]
+pub struct SceneTab {
+    gpu: Option<Gpu>,
+    /// Without a GPU (a test harness with no renderer) the intro lives here.
+    intro: Option<Intro>,
+    /// The value the intro was built from, to notice a new one (`Arc` identity).
+    shown: Option<Arc<Value>>,
+    /// The playback time, in seconds.
+    pub time: f32,
+    pub playing: bool,
+    /// Play `loop_from..loop_to` over and over instead of stopping at the end.
+    pub looping: bool,
+    pub loop_from: f32,
+    pub loop_to: f32,
+    duration: f32,
+    spans: Vec<(f32, f32)>,
+    error: Option<String>,
+    /// The last frame description, and how long it took to compute.
+    frame: Frame,
+    frame_ms: f64,
+}
+
+impl std::fmt::Debug for SceneTab {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SceneTab")
+            .field("attached", &self.gpu.is_some())
+            .field("time", &self.time)
+            .field("playing", &self.playing)
+            .finish()
+    }
+}
+
+/// Whether a value plays in the Scene tab.
+pub fn is_playable(v: &Value) -> bool {
+    matches!(v.kind(), Kind::Scene | Kind::Timeline)
+}
+
+impl SceneTab {
+    /// Gives the tab the renderer's device.
+    pub fn attach(&mut self, render_state: &egui_wgpu::RenderState) {
+        if self.gpu.is_none() {
+            let renderer = Renderer::new(&render_state.device, &render_state.queue);
+            let samples = grotto_render::msaa_samples(&render_state.adapter, ViewTarget::FORMAT);
+            self.gpu = Some(Gpu {
+                render_state: render_state.clone(),
+                shared: Arc::new(Mutex::new(Shared {
+                    renderer,
+                    intro: self.intro.take(),
+                    frame: Frame::default(),
+                    target: None,
+                })),
+                samples,
+            });
+        }
+    }
+
+    pub fn is_attached(&self) -> bool {
+        self.gpu.is_some()
+    }
+
+    /// The scene length being played (0 without one).
+    pub fn duration(&self) -> f32 {
+        self.duration
+    }
+
+    /// The frame description last shown (for tests: the camera, objects, fade at `time`).
+    pub fn frame(&self) -> &Frame {
+        &self.frame
+    }
+
+    /// The error of the last value that could not be played, if any.
+    pub fn error(&self) -> Option<&str> {
+        self.error.as_deref()
+    }
+
+    /// Runs `f` on the intro, wherever it lives.
+    fn with_intro<R>(&mut self, f: impl FnOnce(&mut Option<Intro>) -> R) -> R {
+        match &self.gpu {
+            Some(gpu) => match gpu.shared.lock() {
+                Ok(mut s) => f(&mut s.intro),
+                Err(poisoned) => f(&mut poisoned.into_inner().intro),
+            },
+            None => f(&mut self.intro),
+        }
+    }
+
+    /// Rebuilds the intro when the viewed value is a new one; keeps the time.
+    fn update(&mut self, value: Option<&Arc<Value>>) {
+        let same = match (value, self.shown.as_ref()) {
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            (None, None) => true,
+            _ => false,
+        };
+        if same {
+            return;
+        }
+        self.shown = value.cloned();
+        let Some(v) = value.filter(|v| is_playable(v)) else {
+            return;
+        };
+        match Intro::new(std::slice::from_ref(&**v)) {
+            Ok(mut intro) => {
+                intro.set_snapshots(true);
+                let first = self.duration == 0.0;
+                self.duration = intro.duration();
+                self.spans = intro.scene_spans().collect();
+                if first || self.loop_to > self.duration || self.loop_to <= self.loop_from {
+                    self.loop_from = 0.0;
+                    self.loop_to = self.duration;
+                }
+                self.time = self.time.clamp(0.0, self.duration);
+                self.error = None;
+                self.with_intro(|slot| *slot = Some(intro));
+            }
+            // The last good intro keeps playing.
+            Err(e) => self.error = Some(e.to_string()),
+        }
+    }
+
+    /// Moves the time on by `dt` seconds of play.
+    pub fn advance(&mut self, dt: f32) {
+        if !self.playing || self.duration <= 0.0 {
+            return;
+        }
+        self.time += dt.max(0.0);
+        if self.looping && self.loop_to > self.loop_from {
+            if self.time >= self.loop_to || self.time < self.loop_from {
+                self.time = self.loop_from
+                    + (self.time - self.loop_from).rem_euclid(self.loop_to - self.loop_from);
+            }
+        } else if self.time >= self.duration {
+            self.time = self.duration;
+            self.playing = false;
+        }
+    }
+
+    /// The frame description at the current time.
+    fn compute_frame(&mut self) {
+        let t = self.time;
+        let start = Instant::now();
+        let mut frame = std::mem::take(&mut self.frame);
+        let had = self.with_intro(|slot| match slot {
+            Some(intro) => {
+                intro.frame_into(t, &mut frame);
+                true
+            }
+            None => false,
+        });
+        self.frame = frame;
+        if had {
+            self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
+        }
+    }
+
+    /// The tab: transport controls, the scrubber, and the picture.
+    pub fn ui(&mut self, ui: &mut Ui, value: Option<&Arc<Value>>, node_error: Option<&str>) {
+        self.update(value);
+        let playable = value.is_some_and(|v| is_playable(v));
+        let has_intro = self.with_intro(|slot| slot.is_some());
+        if !has_intro {
+            ui.weak(if playable {
+                "This scene cannot be played yet."
+            } else {
+                "Select a scene or timeline node to play it."
+            });
+            if let Some(e) = self.error.as_deref().or(node_error) {
+                ui.colored_label(egui::Color32::from_rgb(235, 110, 90), e);
+            }
+            return;
+        }
+        self.advance(ui.input(|i| i.stable_dt).min(0.25));
+        ui.horizontal(|ui| {
+            let label = if self.playing {
+                "⏸ Pause"
+            } else {
+                "▶ Play"
+            };
+            if ui
+                .button(label)
+                .on_hover_text("Space in the player")
+                .clicked()
+            {
+                if !self.playing && self.time >= self.duration && !self.looping {
+                    self.time = 0.0;
+                }
+                self.playing = !self.playing;
+            }
+            if ui.button("⏮").on_hover_text("Back to the start").clicked() {
+                self.time = if self.looping { self.loop_from } else { 0.0 };
+            }
+            ui.checkbox(&mut self.looping, "Loop");
+            if self.looping {
+                let d = self.duration;
+                ui.add(
+                    egui::DragValue::new(&mut self.loop_from)
+                        .range(0.0..=d)
+                        .speed(0.05)
+                        .suffix(" s"),
+                );
+                ui.label("–");
+                ui.add(
+                    egui::DragValue::new(&mut self.loop_to)
+                        .range(0.0..=d)
+                        .speed(0.05)
+                        .suffix(" s"),
+                );
+            }
+        });
+        self.scrubber(ui);
+        self.compute_frame();
+        ui.horizontal(|ui| {
+            ui.monospace(format!("{:6.2} s / {:.2} s", self.time, self.duration));
+            let scene = self
+                .frame
+                .scene
+                .map_or("no scene".to_string(), |s| format!("scene {}", s + 1));
+            ui.weak(format!("{scene} · frame {:.2} ms", self.frame_ms));
+        });
+        if let Some(e) = self.error.as_deref().or(node_error) {
+            ui.colored_label(egui::Color32::from_rgb(235, 110, 90), e);
+        }
+        self.paint(ui);
+        if self.playing {
+            ui.ctx().request_repaint();
+        }
+    }
+
+    /// The time slider, with a tick at each scene's start.
+    fn scrubber(&mut self, ui: &mut Ui) {
+        let width = ui.available_width();
+        ui.spacing_mut().slider_width = (width - 70.0).max(60.0);
+        let response = ui.add(
+            egui::Slider::new(&mut self.time, 0.0..=self.duration.max(0.01))
+                .show_value(false)
+                .text(""),
+        );
+        let rect = response.rect;
+        let painter = ui.painter();
+        let d = self.duration.max(0.01);
+        let rail = ui.spacing().slider_width;
+        let x0 = rect.left() + ui.spacing().interact_size.y * 0.5;
+        let span = rail - ui.spacing().interact_size.y;
+        for (start, _) in self.spans.iter().skip(1) {
+            let x = x0 + span * (start / d);
+            painter.line_segment(
+                [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
+                egui::Stroke::new(1.5, egui::Color32::from_rgb(230, 170, 60)),
+            );
+        }
+    }
+
+    fn paint(&mut self, ui: &mut Ui) {
+        let Some(gpu) = &self.gpu else {
+            ui.weak("No wgpu renderer: the Scene view needs eframe's wgpu backend.");
+            return;
+        };
+        let width = ui.available_width();
+        let size = egui::vec2(
+            width,
+            (width * 9.0 / 16.0).min(ui.available_height().max(90.0)),
+        );
+        let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
+        let ppp = ui.ctx().pixels_per_point();
+        let px = [rect.width(), rect.height()].map(|s| ((s * ppp).round() as u32).clamp(1, 4096));
+        let Ok(mut guard) = gpu.shared.lock() else {
+            return;
+        };
+        let shared = &mut *guard;
+        if shared.target.as_ref().is_none_or(|t| t.target.size() != px) {
+            let reuse = shared.target.as_ref().map(|t| t.texture_id);
+            shared.target = Some(ViewTarget::new(&gpu.render_state, px, gpu.samples, reuse));
+        }
+        shared.frame.clone_from(&self.frame);
+        let Some(texture_id) = shared.target.as_ref().map(|t| t.texture_id) else {
+            return;
+        };
+        drop(guard);
+        let painter = ui.painter_at(rect);
+        painter.add(egui_wgpu::Callback::new_paint_callback(
+            rect,
+            SceneCallback {
+                shared: Arc::clone(&gpu.shared),
+            },
+        ));
+        let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
+        painter.image(texture_id, rect, uv, egui::Color32::WHITE);
+    }
+}
+
+/// One frame of the Scene tab, handed to egui-wgpu (drawn in `prepare()`, as the 3D view's).
+struct SceneCallback {
+    shared: Arc<Mutex<Shared>>,
+}
+
+impl egui_wgpu::CallbackTrait for SceneCallback {
+    fn prepare(
+        &self,
+        _device: &wgpu::Device,
+        _queue: &wgpu::Queue,
+        _screen_descriptor: &egui_wgpu::ScreenDescriptor,
+        egui_encoder: &mut wgpu::CommandEncoder,
+        _callback_resources: &mut egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let Ok(mut guard) = self.shared.lock() else {
+            return Vec::new();
+        };
+        let s = &mut *guard;
+        if let (Some(t), Some(intro)) = (&s.target, &mut s.intro) {
+            s.renderer
+                .draw(egui_encoder, &t.target.views(), intro, &s.frame, None);
+        }
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        _render_pass: &mut wgpu::RenderPass<'static>,
+        _callback_resources: &egui_wgpu::CallbackResources,
+    ) {
+    }
+}

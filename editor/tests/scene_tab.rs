@@ -1,0 +1,187 @@
+//! The Scene tab inside the real editor: a sample scene played, paused, scrubbed and edited
+//! while it plays, rendered headless (kittest + wgpu on lavapipe).
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // reason: test code; a failure is a test failure
+
+mod common;
+
+use common::*;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use grotto_editor::{Document, EditorApp, ViewTab};
+use grotto_graph::{Edit, Graph, NodeId};
+
+fn load(sample: &str) -> Graph {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../samples")
+        .join(sample);
+    grotto_graph::project::load(&path).unwrap().graph
+}
+
+/// The editor on `sample`, viewing its output `output` in the Scene tab, with the renderer.
+fn editor_on(sample: &str, output: &str) -> Harness<'static, EditorApp> {
+    let graph = load(sample);
+    let render_state = egui_kittest::wgpu::create_render_state(
+        grotto_editor::view3d::wgpu_setup(),
+        egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    let mut app = EditorApp::new(Document::new(graph), None);
+    app.mesh_tab.attach(&render_state);
+    app.scene_tab.attach(&render_state);
+    let viewed = app
+        .doc
+        .graph
+        .outputs
+        .iter()
+        .find(|o| o.name == output)
+        .unwrap()
+        .node;
+    app.viewed = Some(viewed);
+    app.tab = ViewTab::Scene;
+    let mut h = Harness::builder()
+        .with_size(SIZE)
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(
+            render_state,
+        ))
+        .build_ui_state(|ui, app: &mut EditorApp| app.ui(ui), app);
+    settle(&mut h);
+    h
+}
+
+/// The frame the runtime gives at `t` for the compiled project: the path the player takes
+/// (bytecode → executor → intro), not the editor's evaluator.
+fn player_frame(graph: &Graph, t: f32) -> grotto_runtime::Frame {
+    let compiled = grotto_graph::compile(graph).unwrap();
+    let outputs = grotto_runtime::Executor::new()
+        .run(&compiled.program)
+        .unwrap();
+    let mut intro = grotto_runtime::Intro::new(&outputs).unwrap();
+    intro.frame(t)
+}
+
+/// The Scene tab's picture, as RGBA pixels of the panel's viewer area.
+fn picture(h: &mut Harness<'_, EditorApp>) -> Vec<u8> {
+    let img = h.render().unwrap();
+    let mut px = Vec::new();
+    for y in 140..330 {
+        for x in 910..1270 {
+            px.extend_from_slice(&img.get_pixel(x, y).0);
+        }
+    }
+    px
+}
+
+#[test]
+fn play_advances_pause_stops_and_scrubbing_shows_the_players_frame() {
+    let mut h = editor_on("seaside.json", "seaside");
+    let tab = &h.state().scene_tab;
+    assert!(tab.error().is_none(), "{:?}", tab.error());
+    assert_eq!(tab.duration(), 16.0, "the seaside scene lasts 16 s");
+    assert_eq!(tab.time, 0.0);
+
+    h.get_by_label("▶ Play").click();
+    for _ in 0..10 {
+        h.step();
+    }
+    let t = h.state().scene_tab.time;
+    assert!(h.state().scene_tab.playing && t > 0.0, "playing: t = {t}");
+
+    h.get_by_label("⏸ Pause").click();
+    h.step();
+    let paused = h.state().scene_tab.time;
+    for _ in 0..10 {
+        h.step();
+    }
+    assert_eq!(h.state().scene_tab.time, paused, "paused time moved");
+
+    // Scrub to 9.5 s: the tab shows the frame the player computes for that time.
+    h.state_mut().scene_tab.time = 9.5;
+    h.step();
+    h.step();
+    let shown = h.state().scene_tab.frame().clone();
+    let expected = player_frame(&h.state().doc.graph, 9.5);
+    assert_eq!(shown.time, expected.time);
+    assert_eq!(shown.camera, expected.camera, "camera at 9.5 s");
+    assert_eq!(shown.objects.len(), expected.objects.len());
+    // And a picture: the viewer area is not the panel's background.
+    if let Ok(path) = std::env::var("GROTTO_SCENE_TAB_PNG") {
+        h.render().unwrap().save(path).unwrap();
+    }
+    let px = picture(&mut h);
+    let distinct: std::collections::BTreeSet<[u8; 3]> =
+        px.chunks_exact(4).map(|p| [p[0], p[1], p[2]]).collect();
+    assert!(
+        distinct.len() > 200,
+        "{} colours in the picture",
+        distinct.len()
+    );
+}
+
+#[test]
+fn editing_while_playing_keeps_the_time_and_changes_the_picture() {
+    let mut h = editor_on("seaside.json", "seaside");
+    h.state_mut().scene_tab.time = 6.0;
+    h.step();
+    h.step();
+    let before = picture(&mut h);
+    h.state_mut().scene_tab.playing = true;
+    // The hills' material: a brighter, redder altitude gradient.
+    let material: NodeId = h
+        .state()
+        .doc
+        .graph
+        .nodes
+        .iter()
+        .find(|(_, n)| n.op == "terrain_material")
+        .map(|(id, _)| *id)
+        .unwrap();
+    let def = grotto_graph::registry()
+        .get("terrain_material")
+        .unwrap()
+        .param("altitude")
+        .unwrap()
+        .def;
+    let stops = grotto_graph::value::ParamValue::from_json_text(
+        Some(def),
+        r##"[{"at": 0.0, "color": "#ff2020ff"}, {"at": 1.0, "color": "#ffe0e0ff"}]"##,
+    )
+    .unwrap();
+    h.state_mut().apply(
+        Edit::SetParam {
+            node: material,
+            param: "altitude".into(),
+            value: Some(stops),
+        },
+        false,
+    );
+    settle(&mut h);
+    let tab = &h.state().scene_tab;
+    assert!(tab.time >= 6.0, "the edit reset the time to {}", tab.time);
+    assert!(tab.error().is_none(), "{:?}", tab.error());
+    h.state_mut().scene_tab.playing = false;
+    h.state_mut().scene_tab.time = 6.0;
+    h.step();
+    h.step();
+    let after = picture(&mut h);
+    let changed = before
+        .chunks_exact(4)
+        .zip(after.chunks_exact(4))
+        .filter(|(a, b)| (0..3).any(|c| a[c].abs_diff(b[c]) > 24))
+        .count();
+    assert!(
+        changed > before.len() / 4 / 20,
+        "only {changed} pixels changed after recolouring the hills"
+    );
+}
+
+#[test]
+fn a_texture_node_is_not_playable_and_says_so() {
+    let graph = load("rock.json");
+    let mut app = EditorApp::new(Document::new(graph), None);
+    app.viewed = app.doc.graph.outputs.first().map(|o| o.node);
+    app.tab = ViewTab::Scene;
+    let mut h = harness_no_render(app);
+    settle(&mut h);
+    h.get_by_label("Select a scene or timeline node to play it.");
+    assert_eq!(h.state().scene_tab.duration(), 0.0);
+}
