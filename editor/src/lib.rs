@@ -13,6 +13,7 @@ pub mod feedback;
 pub mod files;
 pub mod inspector;
 pub mod mesh_tab;
+pub mod player;
 pub mod scene_tab;
 pub mod view3d;
 pub mod viewer2d;

@@ -185,3 +185,41 @@ fn a_texture_node_is_not_playable_and_says_so() {
     h.get_by_label("Select a scene or timeline node to play it.");
     assert_eq!(h.state().scene_tab.duration(), 0.0);
 }
+
+#[test]
+fn play_in_the_player_saves_first_and_says_what_is_missing() {
+    // Never saved: a Save As dialog opens and nothing starts.
+    let mut app = EditorApp::new(Document::new(load("rock.json")), None);
+    app.play_in_player();
+    assert!(app.dialog.is_some(), "no Save As dialog");
+    assert!(app.player.is_none());
+    assert!(app.status.as_ref().is_some_and(|s| s.error));
+
+    // Saved: the player is started on the file with --watch, or the status says how to build
+    // it (in this test the player may not be beside the test binary or on PATH).
+    let dir = std::env::temp_dir().join(format!("grotto-play-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("rock.json");
+    let mut doc = Document::new(load("rock.json"));
+    doc.path = Some(path.clone());
+    let mut app = EditorApp::new(doc, None);
+    app.play_in_player();
+    assert!(path.is_file(), "the project was not saved before playing");
+    let status = app.status.as_ref().unwrap();
+    match &mut app.player {
+        Some(child) => {
+            assert!(status.text.starts_with("Playing"), "{}", status.text);
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+        None => assert!(
+            status.error
+                && status
+                    .text
+                    .contains("cargo build --release -p grotto-player"),
+            "{}",
+            status.text
+        ),
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

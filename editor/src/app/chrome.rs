@@ -142,6 +142,17 @@ impl EditorApp {
                     self.dialog = Some(PathDialog::new(Purpose::SaveAs, self.suggested_path()));
                 }
                 ui.separator();
+                if ui
+                    .button("Play in the player")
+                    .on_hover_text(
+                        "Saves, then starts grotto-player --watch on the project: each save reloads it",
+                    )
+                    .clicked()
+                {
+                    self.play_in_player();
+                    ui.close();
+                }
+                ui.separator();
                 if ui.button("Quit").clicked() {
                     self.request(Pending::Quit, &ctx);
                 }

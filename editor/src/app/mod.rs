@@ -68,6 +68,8 @@ pub struct EditorApp {
     pub viewer2d: Viewer2d,
     pub mesh_tab: MeshTab,
     pub scene_tab: SceneTab,
+    /// The player started by "Play in the player", if any.
+    pub player: Option<std::process::Child>,
     pub tab: ViewTab,
     /// The Space/Tab add-node popup and where it opened (screen).
     pub add_popup: Option<(AddMenu, Pos2)>,
@@ -120,6 +122,7 @@ impl EditorApp {
             viewer2d: Viewer2d::default(),
             mesh_tab: MeshTab::default(),
             scene_tab: SceneTab::default(),
+            player: None,
             tab: ViewTab::TwoD,
             add_popup: None,
             gesture: 0,
@@ -229,6 +232,32 @@ impl EditorApp {
                 self.set_status(format!("could not save: {e}"), true);
                 false
             }
+        }
+    }
+
+    /// Saves the project (asking for a path if it has none), then starts the player on it.
+    pub fn play_in_player(&mut self) {
+        // Saved when it has changes, or when its file is not there (yet, or any more).
+        let saved = self.doc.path.as_ref().is_some_and(|p| p.is_file()) && !self.doc.is_dirty();
+        if !saved && (!self.save() || self.doc.path.is_none()) {
+            self.set_status(
+                "Save the project first: the player plays the saved file",
+                true,
+            );
+            return;
+        }
+        let Some(path) = self.doc.path.clone() else {
+            return;
+        };
+        match crate::player::launch(&path) {
+            Ok(child) => {
+                self.player = Some(child);
+                self.set_status(
+                    format!("Playing {} (saves reload it)", path.display()),
+                    false,
+                );
+            }
+            Err(e) => self.set_status(e, true),
         }
     }
 
