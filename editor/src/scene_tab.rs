@@ -15,7 +15,10 @@ use std::time::Instant;
 
 use egui::Ui;
 use egui_wgpu::wgpu;
+use grotto_graph::value::ParamValue;
+use grotto_graph::{Edit, Graph, NodeId, registry};
 use grotto_render::Renderer;
+use grotto_runtime::scene::{Key, View};
 use grotto_runtime::{Frame, Intro, Kind, Value};
 
 use crate::view3d::ViewTarget;
@@ -56,6 +59,8 @@ pub struct SceneTab {
     /// The last frame description, and how long it took to compute.
     frame: Frame,
     frame_ms: f64,
+    /// The preview camera, when it replaces the path's (the path itself is not changed).
+    pub free: Option<View>,
 }
 
 impl std::fmt::Debug for SceneTab {
@@ -184,14 +189,27 @@ impl SceneTab {
             }
             None => false,
         });
-        self.frame = frame;
         if had {
             self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
         }
+        if let Some(view) = self.free {
+            frame.camera.view = view;
+            frame.camera.view_matrix = view.view_matrix();
+        }
+        self.frame = frame;
     }
 
-    /// The tab: transport controls, the scrubber, and the picture.
-    pub fn ui(&mut self, ui: &mut Ui, value: Option<&Arc<Value>>, node_error: Option<&str>) {
+    /// The tab: transport controls, the scrubber, the camera tools and the picture. Returns the
+    /// edits the camera tools made (keys added or moved), for the app to apply as undoable edits.
+    pub fn ui(
+        &mut self,
+        ui: &mut Ui,
+        graph: &Graph,
+        viewed: Option<NodeId>,
+        value: Option<&Arc<Value>>,
+        node_error: Option<&str>,
+    ) -> Vec<Edit> {
+        let mut edits = Vec::new();
         self.update(value);
         let playable = value.is_some_and(|v| is_playable(v));
         let has_intro = self.with_intro(|slot| slot.is_some());
@@ -204,7 +222,7 @@ impl SceneTab {
             if let Some(e) = self.error.as_deref().or(node_error) {
                 ui.colored_label(egui::Color32::from_rgb(235, 110, 90), e);
             }
-            return;
+            return edits;
         }
         self.advance(ui.input(|i| i.stable_dt).min(0.25));
         ui.horizontal(|ui| {
@@ -257,10 +275,115 @@ impl SceneTab {
         if let Some(e) = self.error.as_deref().or(node_error) {
             ui.colored_label(egui::Color32::from_rgb(235, 110, 90), e);
         }
-        self.paint(ui);
+        self.camera_tools(ui, graph, viewed, &mut edits);
+        let response = self.paint(ui);
+        if let Some(r) = response {
+            self.steer(ui, &r);
+        }
         if self.playing {
             ui.ctx().request_repaint();
         }
+        edits
+    }
+
+    /// Free camera, the path's keys (click one to scrub to it), "add key from this view" and
+    /// "move key to this view".
+    fn camera_tools(
+        &mut self,
+        ui: &mut Ui,
+        graph: &Graph,
+        viewed: Option<NodeId>,
+        edits: &mut Vec<Edit>,
+    ) {
+        let path = viewed.and_then(|v| camera_path_of(graph, v));
+        ui.horizontal_wrapped(|ui| {
+            let mut free = self.free.is_some();
+            if ui
+                .checkbox(&mut free, "Free camera")
+                .on_hover_text(
+                    "Drag to look around, scroll to move, right-drag to pan; the path is kept",
+                )
+                .changed()
+            {
+                self.free = free.then_some(self.frame.camera.view);
+            }
+            let Some((node, keys)) = &path else {
+                ui.weak("(view a scene fed by a camera path to edit its keys)");
+                return;
+            };
+            let start = self.scene_start();
+            for (i, k) in keys.iter().enumerate() {
+                if ui
+                    .small_button(format!("{:.2}", k.time))
+                    .on_hover_text(format!("Key {}: scrub to it", i + 1))
+                    .clicked()
+                {
+                    self.time = (start + k.time).clamp(0.0, self.duration);
+                }
+            }
+            let view = self.free;
+            let t = self.frame.scene_time;
+            if ui
+                .add_enabled(view.is_some(), egui::Button::new("Add key from this view"))
+                .clicked()
+                && let Some(view) = view
+            {
+                edits.push(set_keys(*node, with_key(keys, key_of(&view, t), false)));
+            }
+            if ui
+                .add_enabled(
+                    view.is_some() && !keys.is_empty(),
+                    egui::Button::new("Move key to this view"),
+                )
+                .on_hover_text("The key nearest to the current time")
+                .clicked()
+                && let Some(view) = view
+            {
+                edits.push(set_keys(*node, with_key(keys, key_of(&view, t), true)));
+            }
+        });
+    }
+
+    /// When the scene on screen starts on the timeline.
+    fn scene_start(&self) -> f32 {
+        self.frame
+            .scene
+            .and_then(|s| self.spans.get(s as usize))
+            .map_or(0.0, |(start, _)| *start)
+    }
+
+    /// The free camera follows the mouse over the picture.
+    fn steer(&mut self, ui: &Ui, response: &egui::Response) {
+        let Some(view) = &mut self.free else {
+            return;
+        };
+        let f = glam::Vec3::from(view.forward).normalize_or(glam::Vec3::NEG_Z);
+        let right = f.cross(glam::Vec3::Y).normalize_or(glam::Vec3::X);
+        let up = right.cross(f);
+        let mut position = glam::Vec3::from(view.position);
+        let mut forward = f;
+        if response.dragged_by(egui::PointerButton::Primary) {
+            let d = response.drag_delta() * 0.005;
+            let yaw = glam::Quat::from_axis_angle(glam::Vec3::Y, -d.x);
+            let pitch = glam::Quat::from_axis_angle(right, -d.y);
+            let turned = (yaw * pitch * f).normalize_or(f);
+            // Never straight up or down (the up vector would be lost).
+            if turned.y.abs() < 0.99 {
+                forward = turned;
+            }
+        }
+        let speed = 0.002 * (1.0 + position.length());
+        if response.dragged_by(egui::PointerButton::Secondary) {
+            let d = response.drag_delta();
+            position += (-d.x * right + d.y * up) * speed;
+        }
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            position += forward * scroll * speed * 4.0;
+        }
+        view.forward = forward.to_array();
+        view.position = position.to_array();
+        view.up = [0.0, 1.0, 0.0];
     }
 
     /// The time slider, with a tick at each scene's start.
@@ -287,21 +410,21 @@ impl SceneTab {
         }
     }
 
-    fn paint(&mut self, ui: &mut Ui) {
+    fn paint(&mut self, ui: &mut Ui) -> Option<egui::Response> {
         let Some(gpu) = &self.gpu else {
             ui.weak("No wgpu renderer: the Scene view needs eframe's wgpu backend.");
-            return;
+            return None;
         };
         let width = ui.available_width();
         let size = egui::vec2(
             width,
             (width * 9.0 / 16.0).min(ui.available_height().max(90.0)),
         );
-        let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
+        let (rect, response) = ui.allocate_exact_size(size, egui::Sense::drag());
         let ppp = ui.ctx().pixels_per_point();
         let px = [rect.width(), rect.height()].map(|s| ((s * ppp).round() as u32).clamp(1, 4096));
         let Ok(mut guard) = gpu.shared.lock() else {
-            return;
+            return None;
         };
         let shared = &mut *guard;
         if shared.target.as_ref().is_none_or(|t| t.target.size() != px) {
@@ -309,9 +432,7 @@ impl SceneTab {
             shared.target = Some(ViewTarget::new(&gpu.render_state, px, gpu.samples, reuse));
         }
         shared.frame.clone_from(&self.frame);
-        let Some(texture_id) = shared.target.as_ref().map(|t| t.texture_id) else {
-            return;
-        };
+        let texture_id = shared.target.as_ref().map(|t| t.texture_id)?;
         drop(guard);
         let painter = ui.painter_at(rect);
         painter.add(egui_wgpu::Callback::new_paint_callback(
@@ -322,6 +443,77 @@ impl SceneTab {
         ));
         let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
         painter.image(texture_id, rect, uv, egui::Color32::WHITE);
+        Some(response)
+    }
+}
+
+/// The camera path node feeding scene node `scene` through its `camera` input, and its keys.
+pub fn camera_path_of(graph: &Graph, scene: NodeId) -> Option<(NodeId, Vec<Key>)> {
+    let node = graph.nodes.get(&scene)?;
+    let input = registry().get(&node.op)?.input("camera")?;
+    let link = graph
+        .links
+        .iter()
+        .find(|l| l.to == scene && usize::from(l.input) == input)?;
+    let path = graph.nodes.get(&link.from)?;
+    if path.op != "camera_path" {
+        return None;
+    }
+    let def = registry().get("camera_path")?.param("keys")?;
+    let keys = match path.params.get("keys").unwrap_or(&def.default) {
+        ParamValue::Keys(k) => k.clone(),
+        _ => return None,
+    };
+    Some((link.from, keys))
+}
+
+/// A key at scene time `t` looking as `view` does.
+pub fn key_of(view: &View, t: f32) -> Key {
+    Key {
+        time: t,
+        position: view.position,
+        view: view.forward,
+        up: view.up,
+        fov: view.fov_y.to_degrees(),
+    }
+}
+
+/// `keys` with `key` added in time order (a key within 5 ms of it is replaced), or, with
+/// `move_nearest`, with the key nearest in time to it replaced by it (keeping that key's time).
+pub fn with_key(keys: &[Key], key: Key, move_nearest: bool) -> Vec<Key> {
+    let mut out = keys.to_vec();
+    let nearest = out
+        .iter()
+        .enumerate()
+        .min_by(|a, b| {
+            (a.1.time - key.time)
+                .abs()
+                .total_cmp(&(b.1.time - key.time).abs())
+        })
+        .map(|(i, k)| (i, k.time));
+    match nearest {
+        Some((i, time)) if move_nearest => out[i] = Key { time, ..key },
+        Some((i, time)) if (time - key.time).abs() < 0.005 => out[i] = key,
+        _ => {
+            let at = out.partition_point(|k| k.time <= key.time);
+            out.insert(at, key);
+        }
+    }
+    out
+}
+
+/// The undoable edit that gives camera path `node` these keys (as the bytecode will hold them).
+fn set_keys(node: NodeId, keys: Vec<Key>) -> Edit {
+    let value = ParamValue::Keys(keys);
+    let value = registry()
+        .get("camera_path")
+        .and_then(|o| o.param("keys"))
+        .and_then(|p| grotto_graph::quantised(p.def, &value))
+        .unwrap_or(value);
+    Edit::SetParam {
+        node,
+        param: "keys".into(),
+        value: Some(value),
     }
 }
 

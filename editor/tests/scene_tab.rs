@@ -223,3 +223,94 @@ fn play_in_the_player_saves_first_and_says_what_is_missing() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn add_key_from_this_view_then_undo_restores_the_path() {
+    let mut h = editor_on("seaside.json", "seaside");
+    let scene = h.state().viewed.unwrap();
+    let (_, before) =
+        grotto_editor::scene_tab::camera_path_of(&h.state().doc.graph, scene).unwrap();
+    h.state_mut().scene_tab.time = 7.25;
+    h.step();
+    h.step();
+    // A free camera somewhere else, looking down the beach.
+    h.get_by_label("Free camera").click();
+    h.step();
+    let view = {
+        let tab = &mut h.state_mut().scene_tab;
+        let v = tab.free.as_mut().unwrap();
+        v.position = [3.0, 4.0, 20.0];
+        v.forward = [0.0, -0.2, -1.0];
+        *v
+    };
+    h.step();
+    // The path is untouched by the free camera.
+    assert_eq!(
+        grotto_editor::scene_tab::camera_path_of(&h.state().doc.graph, scene)
+            .unwrap()
+            .1,
+        before
+    );
+    h.get_by_label("Add key from this view").click();
+    h.step();
+    settle(&mut h);
+    let after = grotto_editor::scene_tab::camera_path_of(&h.state().doc.graph, scene)
+        .unwrap()
+        .1;
+    assert_eq!(after.len(), before.len() + 1, "one key more");
+    let added = after
+        .iter()
+        .find(|k| (k.time - 7.25).abs() < 0.01)
+        .expect("a key at the current scene time");
+    for c in 0..3 {
+        assert!(
+            (added.position[c] - view.position[c]).abs() < 0.05,
+            "{added:?}"
+        );
+    }
+    // The path now passes through the new key: without the free camera, the frame at 7.25 s
+    // looks from there.
+    h.get_by_label("Free camera").click();
+    h.step();
+    h.step();
+    let p = h.state().scene_tab.frame().camera.view.position;
+    assert!(
+        (p[0] - 3.0).abs() < 0.1 && (p[2] - 20.0).abs() < 0.1,
+        "{p:?}"
+    );
+    // Undo gives the old path back.
+    h.state_mut().undo();
+    settle(&mut h);
+    assert_eq!(
+        grotto_editor::scene_tab::camera_path_of(&h.state().doc.graph, scene)
+            .unwrap()
+            .1,
+        before
+    );
+}
+
+#[test]
+fn keys_are_added_in_time_order_and_moved_to_the_nearest() {
+    use grotto_editor::scene_tab::with_key;
+    use grotto_runtime::scene::Key;
+    let k = |t: f32, x: f32| Key {
+        time: t,
+        position: [x, 0.0, 0.0],
+        view: [0.0, 0.0, -1.0],
+        up: [0.0, 1.0, 0.0],
+        fov: 60.0,
+    };
+    let keys = [k(0.0, 0.0), k(4.0, 1.0), k(8.0, 2.0)];
+    let added = with_key(&keys, k(5.0, 9.0), false);
+    assert_eq!(
+        added.iter().map(|k| k.time).collect::<Vec<_>>(),
+        [0.0, 4.0, 5.0, 8.0]
+    );
+    let replaced = with_key(&keys, k(4.001, 9.0), false);
+    assert_eq!(replaced.len(), 3);
+    assert_eq!(replaced[1].position[0], 9.0);
+    let moved = with_key(&keys, k(6.5, 9.0), true);
+    assert_eq!(moved.len(), 3);
+    assert_eq!((moved[2].time, moved[2].position[0]), (8.0, 9.0));
+    assert_eq!(with_key(&[], k(1.0, 1.0), true).len(), 1);
+}

@@ -454,7 +454,16 @@ impl EditorApp {
                         .viewed
                         .and_then(|v| self.feedback.node(v))
                         .and_then(|f| f.error.clone());
-                    self.scene_tab.ui(ui, value.as_ref(), error.as_deref());
+                    let edits = self.scene_tab.ui(
+                        ui,
+                        &self.doc.graph,
+                        self.viewed,
+                        value.as_ref(),
+                        error.as_deref(),
+                    );
+                    for e in edits {
+                        self.apply(e, false);
+                    }
                 }
             }
         });
