@@ -9,6 +9,7 @@ mod program;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+#[allow(unused_imports)] // reason: not every test binary builds programs
 pub use program::*;
 
 /// A fresh folder under the system's temporary one.
