@@ -17,8 +17,8 @@ use egui::Ui;
 use egui_wgpu::wgpu;
 use grotto_graph::value::ParamValue;
 use grotto_graph::{Edit, Graph, NodeId, registry};
-use grotto_render::Renderer;
-use grotto_runtime::scene::{Key, View};
+use grotto_render::{Overlay, Renderer};
+use grotto_runtime::scene::{Camera, Key, View};
 use grotto_runtime::{Frame, Intro, Kind, Value};
 
 use crate::view3d::ViewTarget;
@@ -28,7 +28,56 @@ struct Shared {
     renderer: Renderer,
     intro: Option<Intro>,
     frame: Frame,
+    /// The camera path, drawn over the scene while the free camera looks at it.
+    overlay: Overlay,
     target: Option<ViewTarget>,
+}
+
+/// One scene's camera path as the free camera shows it: the camera's positions every 1/20 s,
+/// and its key points.
+#[derive(Clone, Debug, Default)]
+struct PathLines {
+    points: Vec<[f32; 3]>,
+    keys: Vec<[f32; 3]>,
+}
+
+impl PathLines {
+    fn of(camera: &Camera, duration: f32) -> PathLines {
+        let steps = ((duration.max(0.0) * 20.0) as usize).clamp(1, 20_000);
+        let points = (0..=steps)
+            .map(|i| camera.at(duration * i as f32 / steps as f32).position)
+            .collect();
+        let keys = match camera {
+            Camera::Path(keys) => keys.iter().map(|k| k.position).collect(),
+            _ => Vec::new(),
+        };
+        PathLines { points, keys }
+    }
+
+    /// Writes the path (yellow), its keys (orange crosses) and the path's camera now (white)
+    /// into `overlay`; crosses are sized for a view from `eye`.
+    fn draw(&self, overlay: &mut Overlay, now: [f32; 3], eye: [f32; 3]) {
+        const PATH: [f32; 4] = [0.95, 0.8, 0.2, 1.0];
+        const KEY: [f32; 4] = [1.0, 0.45, 0.1, 1.0];
+        const NOW: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
+        for pair in self.points.windows(2) {
+            overlay.line(pair[0], pair[1], PATH);
+        }
+        let mut cross = |p: [f32; 3], colour: [f32; 4]| {
+            let d = glam::Vec3::from(p).distance(glam::Vec3::from(eye));
+            let r = (d * 0.015).max(1e-3);
+            for axis in 0..3 {
+                let (mut a, mut b) = (p, p);
+                a[axis] -= r;
+                b[axis] += r;
+                overlay.line(a, b, colour);
+            }
+        };
+        for k in &self.keys {
+            cross(*k, KEY);
+        }
+        cross(now, NOW);
+    }
 }
 
 /// The GPU side, once eframe has a wgpu device.
@@ -61,6 +110,10 @@ pub struct SceneTab {
     frame_ms: f64,
     /// The preview camera, when it replaces the path's (the path itself is not changed).
     pub free: Option<View>,
+    /// Each scene's camera path, for the free camera to show.
+    paths: Vec<PathLines>,
+    /// Where the path's camera is at the current time (before the free camera replaces it).
+    path_camera: [f32; 3],
 }
 
 impl std::fmt::Debug for SceneTab {
@@ -90,6 +143,7 @@ impl SceneTab {
                     renderer,
                     intro: self.intro.take(),
                     frame: Frame::default(),
+                    overlay: Overlay::default(),
                     target: None,
                 })),
                 samples,
@@ -109,6 +163,14 @@ impl SceneTab {
     /// The frame description last shown (for tests: the camera, objects, fade at `time`).
     pub fn frame(&self) -> &Frame {
         &self.frame
+    }
+
+    /// Line segments drawn over the scene by the last paint (the camera path, with the free
+    /// camera on).
+    pub fn overlay_segments(&self) -> usize {
+        self.gpu.as_ref().map_or(0, |g| {
+            g.shared.lock().map_or(0, |s| s.overlay.lines.len() / 2)
+        })
     }
 
     /// The error of the last value that could not be played, if any.
@@ -147,6 +209,16 @@ impl SceneTab {
                 let first = self.duration == 0.0;
                 self.duration = intro.duration();
                 self.spans = intro.scene_spans().collect();
+                self.paths = self
+                    .spans
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (start, end))| {
+                        intro
+                            .camera(i)
+                            .map_or_else(PathLines::default, |c| PathLines::of(c, end - start))
+                    })
+                    .collect();
                 if first || self.loop_to > self.duration || self.loop_to <= self.loop_from {
                     self.loop_from = 0.0;
                     self.loop_to = self.duration;
@@ -192,6 +264,7 @@ impl SceneTab {
         if had {
             self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
         }
+        self.path_camera = frame.camera.view.position;
         if let Some(view) = self.free {
             frame.camera.view = view;
             frame.camera.view_matrix = view.view_matrix();
@@ -432,6 +505,12 @@ impl SceneTab {
             shared.target = Some(ViewTarget::new(&gpu.render_state, px, gpu.samples, reuse));
         }
         shared.frame.clone_from(&self.frame);
+        shared.overlay.clear();
+        if let Some(view) = &self.free
+            && let Some(path) = self.frame.scene.and_then(|s| self.paths.get(s as usize))
+        {
+            path.draw(&mut shared.overlay, self.path_camera, view.position);
+        }
         let texture_id = shared.target.as_ref().map(|t| t.texture_id)?;
         drop(guard);
         let painter = ui.painter_at(rect);
@@ -536,8 +615,13 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
         };
         let s = &mut *guard;
         if let (Some(t), Some(intro)) = (&s.target, &mut s.intro) {
-            s.renderer
-                .draw(egui_encoder, &t.target.views(), intro, &s.frame, None);
+            s.renderer.draw(
+                egui_encoder,
+                &t.target.views(),
+                intro,
+                &s.frame,
+                Some(&s.overlay),
+            );
         }
         Vec::new()
     }

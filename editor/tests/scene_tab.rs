@@ -314,3 +314,34 @@ fn keys_are_added_in_time_order_and_moved_to_the_nearest() {
     assert_eq!((moved[2].time, moved[2].position[0]), (8.0, 9.0));
     assert_eq!(with_key(&[], k(1.0, 1.0), true).len(), 1);
 }
+
+#[test]
+fn the_free_camera_shows_the_camera_path_over_the_scene() {
+    let mut h = editor_on("seaside.json", "seaside");
+    h.state_mut().scene_tab.time = 8.0;
+    h.step();
+    assert_eq!(
+        h.state().scene_tab.overlay_segments(),
+        0,
+        "path shown without the free camera"
+    );
+    h.get_by_label("Free camera").click();
+    h.step();
+    {
+        let v = h.state_mut().scene_tab.free.as_mut().unwrap();
+        v.position = [0.0, 30.0, 60.0];
+        v.forward = [0.0, -0.45, -1.0];
+    }
+    h.step();
+    h.step();
+    // 16 s at 20 samples a second, three lines a cross for each key and for the camera now.
+    let keys =
+        grotto_editor::scene_tab::camera_path_of(&h.state().doc.graph, h.state().viewed.unwrap())
+            .unwrap()
+            .1
+            .len();
+    assert_eq!(h.state().scene_tab.overlay_segments(), 320 + 3 * (keys + 1));
+    if let Ok(path) = std::env::var("GROTTO_SCENE_TAB_PNG") {
+        h.render().unwrap().save(path).unwrap();
+    }
+}
