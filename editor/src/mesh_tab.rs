@@ -36,7 +36,8 @@ impl std::fmt::Debug for MeshTab {
     }
 }
 
-fn same(a: Option<&Arc<Value>>, b: Option<&Arc<Value>>) -> bool {
+/// Whether two shown values are the same evaluation (`Arc` identity).
+pub(crate) fn same(a: Option<&Arc<Value>>, b: Option<&Arc<Value>>) -> bool {
     match (a, b) {
         (Some(a), Some(b)) => Arc::ptr_eq(a, b),
         (None, None) => true,

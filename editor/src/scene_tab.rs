@@ -191,12 +191,7 @@ impl SceneTab {
 
     /// Rebuilds the intro when the viewed value is a new one; keeps the time.
     fn update(&mut self, value: Option<&Arc<Value>>) {
-        let same = match (value, self.shown.as_ref()) {
-            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
-            (None, None) => true,
-            _ => false,
-        };
-        if same {
+        if crate::mesh_tab::same(value, self.shown.as_ref()) {
             return;
         }
         self.shown = value.cloned();

@@ -45,6 +45,9 @@ pub enum EncodeError {
     Presence,
     /// A text parameter holds a character the font does not have.
     UnknownChar { param: u8, ch: char },
+    /// [`Encoder::op_with`] was given a parameter name the operator does not have (names are
+    /// known only with the `meta` feature).
+    NoSuchParam,
 }
 
 impl core::fmt::Display for EncodeError {
@@ -66,6 +69,7 @@ impl core::fmt::Display for EncodeError {
                 f,
                 "parameter {param}: the font has no character {ch:?} (it has A-Z, 0-9, the Czech capitals and ! ? . : \" , - ')"
             ),
+            EncodeError::NoSuchParam => write!(f, "the operator has no parameter of that name"),
         }
     }
 }
@@ -152,38 +156,59 @@ impl Encoder {
 
     /// Writes an operator at its default parameters.
     pub fn op_defaults(&mut self, def: &OpDef, present: u8) -> Result<(), EncodeError> {
-        let mut stops = Vec::new();
-        let mut weights = Vec::new();
-        for p in def.params {
-            match p.default {
-                ParamDefault::Stops(s) => {
-                    stops.push(s.iter().map(|s| s.map(codec::unorm8)).collect::<Vec<_>>())
-                }
-                ParamDefault::Kernel { weights: w, .. } => weights.push(w),
-                _ => {}
-            }
+        self.op_with(def, present, &[])
+    }
+
+    /// Writes an operator with the parameters in `set` (by name) and the rest at their defaults.
+    /// A name the operator lacks is [`EncodeError::NoSuchParam`].
+    pub fn op_with(
+        &mut self,
+        def: &OpDef,
+        present: u8,
+        set: &[(&str, ParamValue<'_>)],
+    ) -> Result<(), EncodeError> {
+        if set
+            .iter()
+            .any(|(name, _)| !def.params.iter().any(|p| p.name == *name))
+        {
+            return Err(EncodeError::NoSuchParam);
         }
-        let (mut si, mut wi) = (0, 0);
-        let mut values = Vec::new();
+        // Default gradients as the encoder takes them (stored bytes → [0, 1]).
+        let stops: Vec<Vec<[f32; 5]>> = def
+            .params
+            .iter()
+            .filter_map(|p| match p.default {
+                ParamDefault::Stops(s) => Some(s.iter().map(|s| s.map(codec::unorm8)).collect()),
+                _ => None,
+            })
+            .collect();
+        let mut si = 0;
+        let mut values = Vec::with_capacity(def.params.len());
         for p in def.params {
-            values.push(match p.default {
+            let default = match p.default {
                 ParamDefault::Num(v) => ParamValue::Num(v),
                 ParamDefault::Rgba(c) => ParamValue::Rgba(c.map(codec::unorm8)),
                 ParamDefault::Stops(_) => {
                     si += 1;
                     ParamValue::Stops(&stops[si - 1])
                 }
-                ParamDefault::Kernel { dims, taps, .. } => {
-                    wi += 1;
-                    ParamValue::Kernel {
-                        dims,
-                        taps,
-                        weights: weights[wi - 1],
-                    }
-                }
+                ParamDefault::Kernel {
+                    dims,
+                    taps,
+                    weights,
+                } => ParamValue::Kernel {
+                    dims,
+                    taps,
+                    weights,
+                },
                 ParamDefault::Keys(k) => ParamValue::Keys(k),
                 ParamDefault::Text(t) => ParamValue::Text(t),
-            });
+            };
+            let given = set
+                .iter()
+                .find(|(name, _)| *name == p.name)
+                .map(|(_, v)| *v);
+            values.push(given.unwrap_or(default));
         }
         self.op(def, present, &values)
     }

@@ -374,3 +374,38 @@ fn the_documented_example_is_exact() {
         .collect();
     assert_eq!(bytes, hex);
 }
+
+#[test]
+fn op_with_sets_parameters_by_name_and_refuses_unknown_names() {
+    use grotto_runtime::EncodeError;
+    use grotto_runtime::encode::ParamValue as P;
+    let perlin = grotto_runtime::ops::by_name("perlin").unwrap();
+    // Every parameter at its default, written both ways: the same bytes.
+    let (mut a, mut b) = (Encoder::new(), Encoder::new());
+    a.op_defaults(perlin, 0).unwrap();
+    b.op_with(perlin, 0, &[]).unwrap();
+    assert_eq!(a.finish(), b.finish());
+    // A named parameter takes the given value; the others keep their defaults.
+    let seed = perlin.params.iter().position(|p| p.name == "seed").unwrap();
+    let mut explicit: Vec<P<'_>> = perlin
+        .params
+        .iter()
+        .map(|p| match p.default {
+            grotto_runtime::ops::ParamDefault::Num(v) => P::Num(v),
+            _ => unreachable!("perlin has scalar parameters only"),
+        })
+        .collect();
+    explicit[seed] = P::Num(77.0);
+    let (mut a, mut b) = (Encoder::new(), Encoder::new());
+    a.op(perlin, 0, &explicit).unwrap();
+    b.op_with(perlin, 0, &[("seed", P::Num(77.0))]).unwrap();
+    let (a, b) = (a.finish(), b.finish());
+    assert_eq!(a, b);
+    let mut d = Encoder::new();
+    d.op_defaults(perlin, 0).unwrap();
+    assert_ne!(b, d.finish(), "the seed was not written");
+    assert_eq!(
+        Encoder::new().op_with(perlin, 0, &[("sede", P::Num(1.0))]),
+        Err(EncodeError::NoSuchParam)
+    );
+}

@@ -19,49 +19,8 @@ use proptest::prelude::*;
 
 /// Writes `name` with the given parameters (by name; the rest at their defaults).
 fn op_with(e: &mut Encoder, name: &str, present: u8, set: &[(&str, P<'_>)]) {
-    let def = op(name);
-    let mut stops = Vec::new();
-    for p in def.params {
-        if let grotto_runtime::ops::ParamDefault::Stops(s) = p.default {
-            stops.push(
-                s.iter()
-                    .map(|s| s.map(grotto_runtime::codec::unorm8))
-                    .collect::<Vec<_>>(),
-            );
-        }
-    }
-    let mut si = 0;
-    let values: Vec<P<'_>> = def
-        .params
-        .iter()
-        .map(|p| {
-            if let Some((_, v)) = set.iter().find(|(n, _)| *n == p.name) {
-                return *v;
-            }
-            match p.default {
-                grotto_runtime::ops::ParamDefault::Num(v) => P::Num(v),
-                grotto_runtime::ops::ParamDefault::Rgba(c) => {
-                    P::Rgba(c.map(grotto_runtime::codec::unorm8))
-                }
-                grotto_runtime::ops::ParamDefault::Stops(_) => {
-                    si += 1;
-                    P::Stops(&stops[si - 1])
-                }
-                grotto_runtime::ops::ParamDefault::Keys(k) => P::Keys(k),
-                grotto_runtime::ops::ParamDefault::Text(t) => P::Text(t),
-                grotto_runtime::ops::ParamDefault::Kernel {
-                    dims,
-                    taps,
-                    weights,
-                } => P::Kernel {
-                    dims,
-                    taps,
-                    weights,
-                },
-            }
-        })
-        .collect();
-    e.op(def, present, &values).unwrap();
+    e.op_with(op(name), present, set)
+        .unwrap_or_else(|err| panic!("{name}: {err}"));
 }
 
 /// A terrain object: a 32² Perlin height map meshed and drawn with a surface, at `x`.

@@ -24,10 +24,9 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use grotto_runtime::encode::ParamValue;
 use grotto_runtime::ops::{InferCtx, ParamDefault};
-use grotto_runtime::{Kind, OPS, OpDef, Shape, Value, ValueType, codec};
-use grotto_runtime_bench::{executor, input_field};
+use grotto_runtime::{Kind, OPS, Shape, Value, ValueType};
+use grotto_runtime_bench::{Call, executor, input_field};
 
 /// Seconds of CPU time the calling thread has used.
 fn thread_cpu_s() -> f64 {
@@ -40,73 +39,6 @@ fn thread_cpu_s() -> f64 {
     let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
     assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");
     ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
-}
-
-/// A parameter value with its storage.
-#[derive(Clone, Debug)]
-enum Owned {
-    Num(f32),
-    Rgba([f32; 4]),
-    Stops(Vec<[f32; 5]>),
-    Kernel {
-        dims: u8,
-        taps: u8,
-        weights: Vec<f32>,
-    },
-}
-
-/// `None` for scene parameters (camera keys, text): scene parts are not texture operators, and
-/// their cost is counted in simulated points and steps, not samples.
-fn defaults(def: &OpDef) -> Option<Vec<Owned>> {
-    def.params
-        .iter()
-        .map(|p| match p.default {
-            ParamDefault::Keys(_) | ParamDefault::Text(_) => None,
-            ParamDefault::Num(v) => Some(Owned::Num(v)),
-            ParamDefault::Rgba(c) => Some(Owned::Rgba(c.map(codec::unorm8))),
-            ParamDefault::Stops(s) => Some(Owned::Stops(
-                s.iter().map(|s| s.map(codec::unorm8)).collect(),
-            )),
-            ParamDefault::Kernel {
-                dims,
-                taps,
-                weights,
-            } => Some(Owned::Kernel {
-                dims,
-                taps,
-                weights: weights.to_vec(),
-            }),
-        })
-        .collect()
-}
-
-fn values(params: &[Owned]) -> Vec<ParamValue<'_>> {
-    params
-        .iter()
-        .map(|p| match p {
-            Owned::Num(v) => ParamValue::Num(*v),
-            Owned::Rgba(c) => ParamValue::Rgba(*c),
-            Owned::Stops(s) => ParamValue::Stops(s),
-            Owned::Kernel {
-                dims,
-                taps,
-                weights,
-            } => ParamValue::Kernel {
-                dims: *dims,
-                taps: *taps,
-                weights,
-            },
-        })
-        .collect()
-}
-
-/// The decoded lanes of `params`, as the validator sees them.
-fn lanes(def: &OpDef, params: &[Owned]) -> Option<Vec<f32>> {
-    let mut out = Vec::new();
-    for (p, v) in def.params.iter().zip(values(params)) {
-        out.extend(grotto_runtime::encode::quantise(p, &v)?);
-    }
-    Some(out)
 }
 
 struct Row {
@@ -123,19 +55,17 @@ fn main() {
         if def.output.is_scene_part() {
             continue;
         }
-        let Some(base) = defaults(def) else { continue };
+        let base = Call::new(def.name);
         let mut variants = vec![("defaults".to_string(), base.clone())];
-        for (i, p) in def.params.iter().enumerate() {
-            if let Owned::Num(_) = base[i] {
+        for p in def.params {
+            if let ParamDefault::Num(_) = p.default {
                 for (what, v) in [("min", p.min), ("max", p.max)] {
-                    let mut params = base.clone();
-                    params[i] = Owned::Num(v);
-                    variants.push((format!("{} {what}", p.name), params));
+                    variants.push((format!("{} {what}", p.name), base.clone().num(p.name, v)));
                 }
             }
         }
-        for (what, params) in variants {
-            if let Some(row) = measure(def, &what, &params, cpu_time) {
+        for (what, call) in variants {
+            if let Some(row) = measure(&call, &what, cpu_time) {
                 eprintln!(
                     "  {:<40} {:>8.3} ms  {:>7.3} ns/fuel",
                     row.what,
@@ -176,14 +106,15 @@ fn main() {
 }
 
 /// One operator run on fixed inputs; `None` if the operator refuses them.
-fn measure(def: &'static OpDef, what: &str, params: &[Owned], cpu_time: bool) -> Option<Row> {
+fn measure(call: &Call, what: &str, cpu_time: bool) -> Option<Row> {
+    let def = call.def;
     let cube = def.output == Kind::Cube || def.inputs.iter().any(|i| i.kind == Kind::Cube);
     let shapes = if cube {
         vec![Shape::d2(256, 256, 1)]
     } else {
         vec![Shape::d2(512, 512, 1), Shape::new(3, [64, 64, 64], 1)]
     };
-    let lanes = lanes(def, params)?;
+    let lanes = call.lanes()?;
     for shape in shapes {
         let input_of = |kind: Kind, k: usize| -> Option<Value> {
             match kind {
@@ -221,7 +152,7 @@ fn measure(def: &'static OpDef, what: &str, params: &[Owned], cpu_time: bool) ->
         };
         let fuel = samples * inferred.work_per_sample.max(1);
         let size = def.inputs.is_empty().then_some(shape);
-        let vals = values(params);
+        let vals = call.values();
         let run = || {
             let inputs: Vec<Option<Arc<Value>>> =
                 inputs.iter().map(|v| Some(Arc::new(v.clone()))).collect();

@@ -21,27 +21,9 @@ fn op(name: &str) -> &'static OpDef {
     ops::by_name(name).unwrap_or_else(|| panic!("no operator {name}"))
 }
 
-/// `name` with `set` parameters (by name), the rest at their defaults (only scalar defaults are
-/// needed here).
+/// `name` with `set` parameters (by name), the rest at their defaults.
 fn op_with(e: &mut Encoder, name: &str, present: u8, set: &[(&str, P<'_>)]) {
-    let def = op(name);
-    let values: Vec<P<'_>> = def
-        .params
-        .iter()
-        .map(|p| {
-            set.iter().find(|(n, _)| *n == p.name).map_or_else(
-                || match p.default {
-                    ops::ParamDefault::Num(v) => P::Num(v),
-                    ops::ParamDefault::Rgba(c) => P::Rgba(c.map(grotto_runtime::codec::unorm8)),
-                    ops::ParamDefault::Keys(k) => P::Keys(k),
-                    ops::ParamDefault::Text(t) => P::Text(t),
-                    _ => panic!("{name}.{}: set it", p.name),
-                },
-                |(_, v)| *v,
-            )
-        })
-        .collect();
-    e.op(def, present, &values)
+    e.op_with(op(name), present, set)
         .unwrap_or_else(|err| panic!("{name}: {err}"));
 }
 

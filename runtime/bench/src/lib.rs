@@ -191,7 +191,17 @@ impl Call {
         self
     }
 
-    fn values(&self) -> Vec<ParamValue<'_>> {
+    /// The decoded parameter lanes, as the validator sees them (`None` if a value does not fit).
+    pub fn lanes(&self) -> Option<Vec<f32>> {
+        let mut out = Vec::new();
+        for (p, v) in self.def.params.iter().zip(self.values()) {
+            out.extend(grotto_runtime::encode::quantise(p, &v)?);
+        }
+        Some(out)
+    }
+
+    /// The parameter values as the executor takes them.
+    pub fn values(&self) -> Vec<ParamValue<'_>> {
         self.params
             .iter()
             .map(|p| match p {

@@ -29,37 +29,22 @@ const MAX_FAILED: usize = 24;
 fn textures() -> Vec<Arc<Value>> {
     let mut e = Encoder::new();
     e.size(2, [64, 64, 1]);
-    op_with(&mut e, "perlin", 0, &[("scale", P::Num(4.0))]);
+    op_with(&mut e, "perlin", 0, &[]);
     e.output();
-    op_with(
-        &mut e,
-        "perlin",
-        0,
-        &[("scale", P::Num(8.0)), ("seed", P::Num(3.0))],
-    );
+    op_with(&mut e, "perlin", 0, &[("seed", P::Num(3.0))]);
     e.op_defaults(op("normal_map"), 0).unwrap();
     e.output();
     e.size(1, [64, 1, 1]);
-    op_with(&mut e, "perlin", 0, &[("scale", P::Num(8.0))]);
+    op_with(&mut e, "perlin", 0, &[]);
     e.output();
     e.size(3, [32, 32, 16]);
-    op_with(&mut e, "perlin", 0, &[("scale", P::Num(4.0))]);
+    op_with(&mut e, "perlin", 0, &[]);
     e.output();
     e.size(3, [16, 16, 16]);
-    op_with(
-        &mut e,
-        "perlin",
-        0,
-        &[("scale", P::Num(2.0)), ("seed", P::Num(9.0))],
-    );
+    op_with(&mut e, "perlin", 0, &[("seed", P::Num(9.0))]);
     e.output();
     e.size(3, [32, 32, 8]);
-    op_with(
-        &mut e,
-        "perlin",
-        0,
-        &[("scale", P::Num(4.0)), ("seed", P::Num(5.0))],
-    );
+    op_with(&mut e, "perlin", 0, &[("seed", P::Num(5.0))]);
     e.output();
     e.size(2, [32, 32, 1]);
     op_with(&mut e, "voronoi", 0, &[]);
@@ -340,7 +325,7 @@ fn particles_over_a_room() {
 fn terrain_with_gradients_fog_and_a_caption() {
     let mut e = Encoder::new();
     e.size(2, [64, 64, 1]);
-    op_with(&mut e, "perlin", 0, &[("scale", P::Num(3.0))]);
+    op_with(&mut e, "perlin", 0, &[]);
     op_with(&mut e, "terrain", 0, &[("scale", P::Num(0.3))]);
     op_with(&mut e, "terrain_material", 0, &[("high", P::Num(0.3))]);
     op_with(&mut e, "object", 0, &[("scale", P::Num(8.0))]);

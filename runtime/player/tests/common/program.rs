@@ -6,7 +6,6 @@
 
 use grotto_runtime::Encoder;
 use grotto_runtime::encode::ParamValue as P;
-use grotto_runtime::ops::ParamDefault;
 
 pub fn op(name: &str) -> &'static grotto_runtime::OpDef {
     grotto_runtime::ops::by_name(name).unwrap_or_else(|| panic!("no operator {name}"))
@@ -14,51 +13,8 @@ pub fn op(name: &str) -> &'static grotto_runtime::OpDef {
 
 /// Writes `name` with the given parameters (by name; the rest at their defaults).
 pub fn op_with(e: &mut Encoder, name: &str, present: u8, set: &[(&str, P<'_>)]) {
-    let def = op(name);
-    let stops: Vec<Vec<[f32; 5]>> = def
-        .params
-        .iter()
-        .filter_map(|p| match p.default {
-            ParamDefault::Stops(s) => Some(
-                s.iter()
-                    .map(|s| s.map(grotto_runtime::codec::unorm8))
-                    .collect(),
-            ),
-            _ => None,
-        })
-        .collect();
-    let mut si = 0;
-    let values: Vec<P<'_>> = def
-        .params
-        .iter()
-        .map(|p| {
-            let stop = matches!(p.default, ParamDefault::Stops(_));
-            if let Some((_, v)) = set.iter().find(|(n, _)| *n == p.name) {
-                si += usize::from(stop);
-                return *v;
-            }
-            match p.default {
-                ParamDefault::Num(v) => P::Num(v),
-                ParamDefault::Rgba(c) => P::Rgba(c.map(grotto_runtime::codec::unorm8)),
-                ParamDefault::Stops(_) => {
-                    si += 1;
-                    P::Stops(&stops[si - 1])
-                }
-                ParamDefault::Keys(k) => P::Keys(k),
-                ParamDefault::Text(t) => P::Text(t),
-                ParamDefault::Kernel {
-                    dims,
-                    taps,
-                    weights,
-                } => P::Kernel {
-                    dims,
-                    taps,
-                    weights,
-                },
-            }
-        })
-        .collect();
-    e.op(def, present, &values).unwrap();
+    e.op_with(op(name), present, set)
+        .unwrap_or_else(|err| panic!("{name}: {err}"));
 }
 
 /// A small intro: a spinning terrain under a sky, a moving camera, a caption, 3 s long, fading

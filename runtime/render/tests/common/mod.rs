@@ -10,7 +10,6 @@ use std::sync::{Arc, OnceLock};
 use grotto_render::setup::{Gpu, headless};
 use grotto_render::{Content, Overlay, Renderer, Target, wgpu};
 use grotto_runtime::encode::ParamValue as P;
-use grotto_runtime::ops::ParamDefault;
 use grotto_runtime::{Encoder, Executor, Frame, Intro, Limits, OpDef, Program, Value};
 use image::RgbaImage;
 
@@ -62,52 +61,8 @@ pub fn op(name: &str) -> &'static OpDef {
 
 /// Writes `name` with the given parameters (by name; the rest at their defaults).
 pub fn op_with(e: &mut Encoder, name: &str, present: u8, set: &[(&str, P<'_>)]) {
-    let def = op(name);
-    let stops: Vec<Vec<[f32; 5]>> = def
-        .params
-        .iter()
-        .filter_map(|p| match p.default {
-            ParamDefault::Stops(s) => Some(
-                s.iter()
-                    .map(|s| s.map(grotto_runtime::codec::unorm8))
-                    .collect(),
-            ),
-            _ => None,
-        })
-        .collect();
-    let mut si = 0;
-    let values: Vec<P<'_>> = def
-        .params
-        .iter()
-        .map(|p| {
-            if let Some((_, v)) = set.iter().find(|(n, _)| *n == p.name) {
-                if matches!(p.default, ParamDefault::Stops(_)) {
-                    si += 1;
-                }
-                return *v;
-            }
-            match p.default {
-                ParamDefault::Num(v) => P::Num(v),
-                ParamDefault::Rgba(c) => P::Rgba(c.map(grotto_runtime::codec::unorm8)),
-                ParamDefault::Stops(_) => {
-                    si += 1;
-                    P::Stops(&stops[si - 1])
-                }
-                ParamDefault::Keys(k) => P::Keys(k),
-                ParamDefault::Text(t) => P::Text(t),
-                ParamDefault::Kernel {
-                    dims,
-                    taps,
-                    weights,
-                } => P::Kernel {
-                    dims,
-                    taps,
-                    weights,
-                },
-            }
-        })
-        .collect();
-    e.op(def, present, &values).unwrap();
+    e.op_with(op(name), present, set)
+        .unwrap_or_else(|err| panic!("{name}: {err}"));
 }
 
 /// Runs `bytes` and makes its intro.
