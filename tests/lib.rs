@@ -73,6 +73,18 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// A user error: status 1, and exactly one line on stderr that starts `grotto: ` and contains
+/// every one of `needles`.
+pub fn user_error(o: &Output, needles: &[&str]) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(1), "status of {err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err:?}");
+    assert!(err.starts_with("grotto: "), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "{err:?} lacks {n:?}");
+    }
+}
+
 /// Asserts success and returns stdout.
 pub fn ok(o: &Output) -> String {
     assert!(

@@ -8,18 +8,6 @@ use std::process::Command;
 
 use grotto_tests::*;
 
-/// A user error: status 1, and exactly one line on stderr that starts `grotto: ` and contains
-/// every one of `needles`.
-fn user_error(o: &std::process::Output, needles: &[&str]) {
-    let err = stderr(o);
-    assert_eq!(o.status.code(), Some(1), "status of {err}");
-    assert_eq!(err.lines().count(), 1, "one line: {err:?}");
-    assert!(err.starts_with("grotto: "), "{err}");
-    for n in needles {
-        assert!(err.contains(n), "{err:?} lacks {n:?}");
-    }
-}
-
 #[test]
 fn the_readme_walkthrough_compiles_inspects_renders_and_embeds_in_c() {
     let dir = scratch("walkthrough");
