@@ -7,11 +7,18 @@
 //! through graph-core's cache), the intro is rebuilt from the new value and the time is kept;
 //! a value that cannot be played keeps the last good intro on screen with the error above it.
 //! Simulated systems are stepped from the scene's start, with snapshots, so scrubbing back is
-//! cheap; after an edit the first frame replays the simulation up to the current time (on the UI
-//! thread, for now).
+//! cheap.
+//!
+//! **Off the UI thread.** Building the intro for a new value and replaying its simulations up to
+//! the current time can take seconds (the cave's particles and carpets), so it runs on a thread
+//! of its own ([`Preparation`]) while the last good intro keeps playing. One preparation runs at
+//! a time; a value that arrives meanwhile waits as the newest, and values between are skipped
+//! (a slider drag shows each intro that finished, never a backlog). The prepared intro has
+//! stepped to the time the request was made at, so installing it costs the UI one frame's step.
 
+use std::sync::mpsc::{Receiver, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use egui::Ui;
 use egui_wgpu::wgpu;
@@ -80,6 +87,45 @@ impl PathLines {
     }
 }
 
+/// An intro being built (and stepped to the request's time) on a thread of its own.
+struct Preparation {
+    result: Receiver<Result<Intro, String>>,
+    /// When it was asked for, for the edit-to-frame time.
+    since: Instant,
+}
+
+impl Preparation {
+    /// Starts building the intro of `value`, stepped to `time`. Without a thread (none could be
+    /// started) the work is done now and the result is ready at once.
+    fn start(value: Arc<Value>, time: f32) -> Preparation {
+        let (tx, rx) = channel();
+        let since = Instant::now();
+        let job = {
+            let (tx, value) = (tx.clone(), Arc::clone(&value));
+            move || {
+                let _ = tx.send(prepare(&value, time));
+            }
+        };
+        if std::thread::Builder::new()
+            .name("grotto-scene".into())
+            .spawn(job)
+            .is_err()
+        {
+            let _ = tx.send(prepare(&value, time));
+        }
+        Preparation { result: rx, since }
+    }
+}
+
+/// The intro of `value`, with snapshots on, its simulations stepped to `time`.
+fn prepare(value: &Value, time: f32) -> Result<Intro, String> {
+    let mut intro = Intro::new(std::slice::from_ref(value)).map_err(|e| e.to_string())?;
+    intro.set_snapshots(true);
+    let mut frame = Frame::default();
+    intro.frame_into(time.clamp(0.0, intro.duration()), &mut frame);
+    Ok(intro)
+}
+
 /// The GPU side, once eframe has a wgpu device.
 struct Gpu {
     render_state: egui_wgpu::RenderState,
@@ -114,6 +160,12 @@ pub struct SceneTab {
     paths: Vec<PathLines>,
     /// Where the path's camera is at the current time (before the free camera replaces it).
     path_camera: [f32; 3],
+    /// The intro being prepared off the UI thread, and the newest value waiting for it.
+    preparing: Option<Preparation>,
+    queued: Option<Arc<Value>>,
+    /// Seconds from the last new value to its intro on screen (building and replaying the
+    /// simulation to the current time), for the status line.
+    last_prepare: Option<f64>,
 }
 
 impl std::fmt::Debug for SceneTab {
@@ -189,18 +241,70 @@ impl SceneTab {
         }
     }
 
-    /// Rebuilds the intro when the viewed value is a new one; keeps the time.
+    /// Asks for a new intro when the viewed value is a new one, and installs a prepared one.
     fn update(&mut self, value: Option<&Arc<Value>>) {
-        if crate::mesh_tab::same(value, self.shown.as_ref()) {
-            return;
+        if !crate::mesh_tab::same(value, self.shown.as_ref()) {
+            self.shown = value.cloned();
+            if let Some(v) = value.filter(|v| is_playable(v)) {
+                if self.preparing.is_some() {
+                    self.queued = Some(Arc::clone(v));
+                } else {
+                    self.preparing = Some(Preparation::start(Arc::clone(v), self.time));
+                }
+            }
         }
-        self.shown = value.cloned();
-        let Some(v) = value.filter(|v| is_playable(v)) else {
-            return;
-        };
-        match Intro::new(std::slice::from_ref(&**v)) {
-            Ok(mut intro) => {
-                intro.set_snapshots(true);
+        self.poll(None);
+    }
+
+    /// Whether an intro is being prepared off the UI thread.
+    pub fn is_preparing(&self) -> bool {
+        self.preparing.is_some()
+    }
+
+    /// Seconds the last prepared intro took from its value's arrival to being ready.
+    pub fn last_prepare_seconds(&self) -> Option<f64> {
+        self.last_prepare
+    }
+
+    /// Installs the prepared intro if it is ready (waiting up to `wait` for it, and for the
+    /// queued one after it), then starts the queued value's preparation.
+    fn poll(&mut self, wait: Option<Duration>) {
+        let deadline = wait.map(|w| Instant::now() + w);
+        while let Some(p) = &self.preparing {
+            let received = match deadline {
+                None => p.result.try_recv().map_err(|e| e == TryRecvError::Empty),
+                Some(d) => p
+                    .result
+                    .recv_timeout(d.saturating_duration_since(Instant::now()))
+                    .map_err(|e| e == std::sync::mpsc::RecvTimeoutError::Timeout),
+            };
+            let result = match received {
+                Ok(r) => r,
+                Err(true) => return, // not ready yet
+                Err(false) => Err("the scene thread stopped without an intro".into()),
+            };
+            let since = p.since;
+            self.preparing = None;
+            self.install(result);
+            self.last_prepare = Some(since.elapsed().as_secs_f64());
+            if let Some(v) = self.queued.take() {
+                self.preparing = Some(Preparation::start(v, self.time));
+            }
+        }
+    }
+
+    /// Waits until no intro is being prepared, at most `timeout` (tests and benchmarks; the UI
+    /// never waits). Returns whether the tab is idle.
+    pub fn wait_prepared(&mut self, timeout: Duration) -> bool {
+        self.poll(Some(timeout));
+        self.preparing.is_none()
+    }
+
+    /// Puts a prepared intro on screen; keeps the time. A value that cannot be played keeps
+    /// the last good intro playing.
+    fn install(&mut self, result: Result<Intro, String>) {
+        match result {
+            Ok(intro) => {
                 let first = self.duration == 0.0;
                 self.duration = intro.duration();
                 self.spans = intro.scene_spans().collect();
@@ -222,8 +326,7 @@ impl SceneTab {
                 self.error = None;
                 self.with_intro(|slot| *slot = Some(intro));
             }
-            // The last good intro keeps playing.
-            Err(e) => self.error = Some(e.to_string()),
+            Err(e) => self.error = Some(e),
         }
     }
 
@@ -281,7 +384,18 @@ impl SceneTab {
         self.update(value);
         let playable = value.is_some_and(|v| is_playable(v));
         let has_intro = self.with_intro(|slot| slot.is_some());
+        if self.preparing.is_some() {
+            // Look again soon: the prepared intro arrives on another thread.
+            ui.ctx().request_repaint_after(Duration::from_millis(30));
+        }
         if !has_intro {
+            if self.preparing.is_some() {
+                ui.horizontal(|ui| {
+                    ui.spinner();
+                    ui.weak("Preparing the scene…");
+                });
+                return edits;
+            }
             ui.weak(if playable {
                 "This scene cannot be played yet."
             } else {
@@ -339,6 +453,14 @@ impl SceneTab {
                 .scene
                 .map_or("no scene".to_string(), |s| format!("scene {}", s + 1));
             ui.weak(format!("{scene} · frame {:.2} ms", self.frame_ms));
+            if self.preparing.is_some() {
+                ui.spinner().on_hover_text(
+                    "Preparing the edited scene (its simulation up to now); the last good one plays meanwhile",
+                );
+            } else if let Some(s) = self.last_prepare {
+                ui.weak(format!("· edit shown after {:.0} ms", s * 1e3))
+                    .on_hover_text("From the new value to its intro on screen: building it and replaying its simulation up to the current time");
+            }
         });
         if let Some(e) = self.error.as_deref().or(node_error) {
             ui.colored_label(egui::Color32::from_rgb(235, 110, 90), e);

@@ -29,6 +29,10 @@ pub fn settle(h: &mut Harness<'_, EditorApp>) {
         let ctx = h.ctx.clone();
         h.state_mut().settle(&ctx);
     }
+    // The Scene tab prepares a new intro off the UI thread: wait for it, then show it.
+    h.step();
+    let ctx = h.ctx.clone();
+    h.state_mut().settle(&ctx);
     h.step();
     h.step();
 }

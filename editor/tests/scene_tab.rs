@@ -345,3 +345,63 @@ fn the_free_camera_shows_the_camera_path_over_the_scene() {
         h.render().unwrap().save(path).unwrap();
     }
 }
+
+/// The cave's perlin at the root of its wall texture (seed 43).
+fn cave_wall_perlin(graph: &Graph) -> NodeId {
+    graph
+        .nodes
+        .iter()
+        .find(|(_, n)| n.op == "perlin")
+        .map(|(id, _)| *id)
+        .unwrap()
+}
+
+#[test]
+fn an_edit_is_prepared_off_the_ui_thread_while_the_last_intro_plays() {
+    let mut h = editor_on("cave.json", "cave");
+    assert!(h.state().scene_tab.error().is_none());
+    h.state_mut().scene_tab.time = 8.0;
+    h.step();
+    let before = h.state().scene_tab.frame().clone();
+    assert_eq!(before.time, 8.0);
+    assert_eq!(before.scene, Some(0));
+
+    // A new seed for the wall texture: the worker re-evaluates it, then the tab rebuilds the
+    // intro and replays the cave's particles, lianas and carpets to 8 s on its own thread.
+    let perlin = cave_wall_perlin(&h.state().doc.graph);
+    h.state_mut().apply(
+        Edit::SetParam {
+            node: perlin,
+            param: "seed".into(),
+            value: Some(grotto_graph::value::ParamValue::Num(44.0)),
+        },
+        false,
+    );
+    let ctx = h.ctx.clone();
+    h.state_mut().settle(&ctx);
+    h.step();
+    let tab = &h.state().scene_tab;
+    assert!(
+        tab.is_preparing(),
+        "replaying 8 s of the cave's simulation finished within one UI frame"
+    );
+    // Meanwhile the last good intro is on screen, at the same time.
+    assert_eq!(tab.frame().time, 8.0);
+    assert_eq!(tab.frame().camera, before.camera);
+    assert_eq!(tab.frame().particles.len(), before.particles.len());
+
+    assert!(
+        h.state_mut()
+            .scene_tab
+            .wait_prepared(std::time::Duration::from_secs(120))
+    );
+    h.step();
+    let tab = &h.state().scene_tab;
+    assert!(tab.error().is_none(), "{:?}", tab.error());
+    assert_eq!(tab.time, 8.0, "the edit moved the time");
+    assert!(tab.last_prepare_seconds().is_some());
+    // The new intro is the edited program's: its frame at 8 s is the player's.
+    let expected = player_frame(&h.state().doc.graph, 8.0);
+    assert_eq!(tab.frame().camera, expected.camera);
+    assert_eq!(tab.frame().particles.len(), expected.particles.len());
+}

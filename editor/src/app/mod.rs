@@ -364,6 +364,8 @@ impl EditorApp {
         self.worker.wait_idle(std::time::Duration::from_secs(120));
         let reports = self.worker.drain();
         self.feedback.absorb(ctx, reports);
+        self.scene_tab
+            .wait_prepared(std::time::Duration::from_secs(120));
     }
 
     /// The whole UI for one frame.
