@@ -87,7 +87,13 @@ impl Feedback {
                                     entry.seconds = Some(*s);
                                 }
                             }
-                            entry.thumb = res.thumb.as_ref().map(|t| texture(ctx, node, t));
+                            // A rendered thumbnail stays until the new value's is drawn
+                            // (`thumbs.rs`), so an edit does not flash the node's text.
+                            let keep =
+                                crate::thumbs::is_rendered(&res.value) && entry.thumb.is_some();
+                            if !keep {
+                                entry.thumb = res.thumb.as_ref().map(|t| texture(ctx, node, t));
+                            }
                             entry.value = Some(res.value);
                             for (n, s) in res.seconds {
                                 if n != node {
@@ -141,7 +147,8 @@ impl Feedback {
     }
 }
 
-fn texture(ctx: &egui::Context, node: NodeId, img: &Rgba) -> TextureHandle {
+/// A thumbnail as an egui texture (one per node: a new picture replaces the old).
+pub(crate) fn texture(ctx: &egui::Context, node: NodeId, img: &Rgba) -> TextureHandle {
     let image = egui::ColorImage::from_rgba_unmultiplied(
         [img.width as usize, img.height as usize],
         &img.pixels,

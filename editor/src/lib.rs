@@ -15,6 +15,7 @@ pub mod inspector;
 pub mod mesh_tab;
 pub mod player;
 pub mod scene_tab;
+pub mod thumbs;
 pub mod view3d;
 pub mod viewer2d;
 pub mod worker;

@@ -27,7 +27,7 @@ fn main() -> eframe::Result {
             );
             app.load_recent(cc.storage);
             if let Some(render_state) = &cc.wgpu_render_state {
-                app.mesh_tab.attach(render_state);
+                app.attach(render_state);
             }
             if let Some(p) = path {
                 app.open(p);

@@ -21,6 +21,7 @@ use crate::files::{self, Autosave, PathDialog, Purpose};
 use crate::inspector;
 use crate::mesh_tab::MeshTab;
 use crate::scene_tab::SceneTab;
+use crate::thumbs::Thumbnailer;
 use crate::viewer2d::Viewer2d;
 use crate::worker::Worker;
 
@@ -68,6 +69,8 @@ pub struct EditorApp {
     pub viewer2d: Viewer2d,
     pub mesh_tab: MeshTab,
     pub scene_tab: SceneTab,
+    /// Rendered thumbnails of meshes, cube maps and scene parts, once there is a device.
+    pub thumbs: Option<Thumbnailer>,
     /// The player started by "Play in the player", if any.
     pub player: Option<std::process::Child>,
     pub tab: ViewTab,
@@ -122,6 +125,7 @@ impl EditorApp {
             viewer2d: Viewer2d::default(),
             mesh_tab: MeshTab::default(),
             scene_tab: SceneTab::default(),
+            thumbs: None,
             player: None,
             tab: ViewTab::TwoD,
             add_popup: None,
@@ -366,6 +370,48 @@ impl EditorApp {
         self.feedback.absorb(ctx, reports);
         self.scene_tab
             .wait_prepared(std::time::Duration::from_secs(120));
+        self.update_thumbnails(ctx);
+        if let Some(t) = &self.thumbs {
+            t.wait_idle(std::time::Duration::from_secs(120));
+        }
+        self.update_thumbnails(ctx);
+    }
+
+    /// Gives the viewers and the thumbnails eframe's wgpu device (once; later calls do nothing).
+    pub fn attach(&mut self, render_state: &egui_wgpu::RenderState) {
+        self.mesh_tab.attach(render_state);
+        self.scene_tab.attach(render_state);
+        if self.thumbs.is_none() {
+            self.thumbs = Thumbnailer::start(render_state);
+        }
+    }
+
+    /// Asks for the rendered thumbnails of new values, and shows the ones that are done while
+    /// their node still has the value they show.
+    fn update_thumbnails(&mut self, ctx: &egui::Context) {
+        let Some(thumbs) = &mut self.thumbs else {
+            return;
+        };
+        for (node, f) in &self.feedback.nodes {
+            if let Some(v) = f.value.as_ref().filter(|v| crate::thumbs::is_rendered(v)) {
+                thumbs.ask(*node, v);
+            }
+        }
+        for done in thumbs.drain() {
+            let Some(entry) = self.feedback.nodes.get_mut(&done.node) else {
+                continue;
+            };
+            let current = entry
+                .value
+                .as_ref()
+                .is_some_and(|v| Arc::ptr_eq(v, &done.value));
+            if let (true, Ok(picture)) = (current, &done.picture) {
+                entry.thumb = Some(crate::feedback::texture(ctx, done.node, picture));
+            }
+        }
+        if thumbs.busy() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(50));
+        }
     }
 
     /// The whole UI for one frame.
@@ -375,6 +421,7 @@ impl EditorApp {
         if !reports.is_empty() {
             self.feedback.absorb(&ctx, reports);
         }
+        self.update_thumbnails(&ctx);
         if !self.framed_after_eval && self.feedback.finished_revision.is_some() {
             self.framed_after_eval = true;
             self.canvas.frame_all();
@@ -401,6 +448,9 @@ impl EditorApp {
         // Feedback for nodes that are gone.
         let graph = &self.doc.graph;
         self.feedback.retain(|id| graph.nodes.contains_key(id));
+        if let Some(t) = &mut self.thumbs {
+            t.retain(|id| graph.nodes.contains_key(id));
+        }
         if self
             .viewed
             .is_some_and(|v| !self.doc.graph.nodes.contains_key(&v))
@@ -602,11 +652,10 @@ impl EditorApp {
 
 impl eframe::App for EditorApp {
     fn ui(&mut self, ui: &mut Ui, frame: &mut eframe::Frame) {
-        if !self.mesh_tab.is_attached()
+        if self.thumbs.is_none()
             && let Some(render_state) = frame.wgpu_render_state()
         {
-            self.mesh_tab.attach(render_state);
-            self.scene_tab.attach(render_state);
+            self.attach(render_state);
         }
         EditorApp::ui(self, ui);
     }

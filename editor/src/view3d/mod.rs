@@ -50,6 +50,7 @@ pub use camera::{Aabb, MAX_PITCH, OrbitCamera};
 pub use geometry::{HEIGHT_MAP_SCALE, MeshError, height_map_mesh, lumpy_ball, uv_sphere};
 pub use grotto_render::{MeshError as RenderMeshError, PreparedMesh, edge_indices, prepare_mesh};
 pub use texture::TextureError;
+pub(crate) use viewer::orbit_frame;
 pub use viewer::{BACKGROUND, View3d, View3dOptions, View3dStats};
 
 /// How eframe (and the editor's tests) make their wgpu device: `grotto-render`'s descriptors,

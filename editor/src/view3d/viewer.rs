@@ -473,39 +473,9 @@ impl View3d {
         }
     }
 
-    /// The frame: the orbit camera, one light from over the viewer's left shoulder (so whatever
-    /// faces the camera is lit) with 18 % ambient, no fog, the mesh with its material.
+    /// The frame: [`orbit_frame`] with the mesh and its material.
     fn frame_description(&self) -> Frame {
-        let (right, up) = self.camera.right_up();
-        let light = (-0.45 * right + 0.6 * up + 0.75 * self.camera.back()).normalize_or(Vec3::Y);
-        let (near, far) = self.camera.near_far();
-        let view = View {
-            position: self.camera.eye().to_array(),
-            forward: (-self.camera.back()).to_array(),
-            up: [0.0, 1.0, 0.0],
-            fov_y: self.camera.fov_y,
-        };
-        let mut frame = Frame {
-            camera: CameraDesc {
-                view,
-                view_matrix: self.camera.view().to_cols_array(),
-                near,
-                far,
-            },
-            background: BACKGROUND.map(srgb_to_linear),
-            light: Light {
-                direction: light.to_array(),
-                colour: [1.0 - AMBIENT; 3],
-                ambient: [AMBIENT; 3],
-            },
-            fog: Fog {
-                colour: [0.0; 3],
-                density: 0.0,
-                falloff: 0.0,
-                base: 0.0,
-            },
-            ..Frame::default()
-        };
+        let mut frame = orbit_frame(&self.camera);
         if self.stats.triangles > 0 {
             frame.objects.push(DrawObject {
                 mesh: MESH,
@@ -515,6 +485,42 @@ impl View3d {
             });
         }
         frame
+    }
+}
+
+/// A frame seen by `camera` with nothing in it yet: one light from over the viewer's left
+/// shoulder (so whatever faces the camera is lit) with 18 % ambient, no fog, the viewer's
+/// background. The 3D view and the rendered thumbnails draw their objects into it.
+pub(crate) fn orbit_frame(camera: &OrbitCamera) -> Frame {
+    let (right, up) = camera.right_up();
+    let light = (-0.45 * right + 0.6 * up + 0.75 * camera.back()).normalize_or(Vec3::Y);
+    let (near, far) = camera.near_far();
+    let view = View {
+        position: camera.eye().to_array(),
+        forward: (-camera.back()).to_array(),
+        up: [0.0, 1.0, 0.0],
+        fov_y: camera.fov_y,
+    };
+    Frame {
+        camera: CameraDesc {
+            view,
+            view_matrix: camera.view().to_cols_array(),
+            near,
+            far,
+        },
+        background: BACKGROUND.map(srgb_to_linear),
+        light: Light {
+            direction: light.to_array(),
+            colour: [1.0 - AMBIENT; 3],
+            ambient: [AMBIENT; 3],
+        },
+        fog: Fog {
+            colour: [0.0; 3],
+            density: 0.0,
+            falloff: 0.0,
+            base: 0.0,
+        },
+        ..Frame::default()
     }
 }
 
