@@ -294,8 +294,8 @@ impl Painter {
             if let Some(b) = self.renderer.mesh_bounds(o.mesh) {
                 let model = Mat4::from_cols_array(&o.model);
                 let local = Aabb {
-                    min: Vec3::from(b.min),
-                    max: Vec3::from(b.max),
+                    min: b.min,
+                    max: b.max,
                 };
                 points.extend(
                     local
