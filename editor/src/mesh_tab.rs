@@ -5,15 +5,22 @@
 //! ([`MeshTab::attach`]); without it (a test harness with no renderer) the tab shows the mesh's
 //! statistics only. Values are handed to the viewer as they are, only when they change (`Arc`
 //! identity), so a large mesh is uploaded once per evaluation, not per frame, and never copied.
+//!
+//! **Camera paths.** A mesh that a scene of the graph places (a terrain, a tunnel) is shown with
+//! that scene's camera path over it, in the mesh's own coordinates (the path mapped through the
+//! inverse of the object's placement at the scene's start), so the flight can be judged against
+//! the geometry while orbiting it. Found by value identity: the scene's objects hold the very
+//! `Arc` the mesh node produced.
 
 use std::sync::Arc;
 
 use egui::Ui;
 use grotto_graph::{Graph, NodeId};
-use grotto_runtime::Value;
+use grotto_runtime::{Intro, Value};
 
 use crate::feedback::Feedback;
-use crate::view3d::View3d;
+use crate::scene_tab::is_playable;
+use crate::view3d::{PathLines, View3d};
 
 /// The 3D tab's state.
 #[derive(Default)]
@@ -25,6 +32,8 @@ pub struct MeshTab {
     pub texture_node: Option<NodeId>,
     shown_texture: Option<Arc<Value>>,
     error: Option<String>,
+    /// The scene values the camera paths were found in (node, `Arc` address), to notice new ones.
+    paths_from: Vec<(NodeId, usize)>,
 }
 
 impl std::fmt::Debug for MeshTab {
@@ -111,6 +120,37 @@ impl MeshTab {
         }
     }
 
+    /// Finds the camera paths over the shown mesh again when it or a scene value changed.
+    fn update_paths(&mut self, feedback: &Feedback) {
+        let mut scenes: Vec<(NodeId, Arc<Value>)> = feedback
+            .nodes
+            .iter()
+            .filter_map(|(id, f)| f.value.as_ref().map(|v| (*id, Arc::clone(v))))
+            .filter(|(_, v)| is_playable(v))
+            .collect();
+        scenes.sort_by_key(|(id, _)| *id);
+        let mesh = self
+            .shown
+            .as_ref()
+            .filter(|v| matches!(***v, Value::Mesh(_)));
+        let mut key: Vec<(NodeId, usize)> = scenes
+            .iter()
+            .map(|(id, v)| (*id, Arc::as_ptr(v) as usize))
+            .collect();
+        key.push((
+            NodeId(u32::MAX),
+            mesh.map_or(0, |m| Arc::as_ptr(m) as usize),
+        ));
+        if key == self.paths_from {
+            return;
+        }
+        self.paths_from = key;
+        let paths = mesh.map_or_else(Vec::new, |m| paths_over(m, &scenes));
+        if let Some(view) = &mut self.view {
+            view.set_paths(paths);
+        }
+    }
+
     /// The tab: a texture choice, the mesh statistics, and the 3D view below them.
     pub fn ui(
         &mut self,
@@ -151,6 +191,7 @@ impl MeshTab {
             }
         });
         self.update_texture(feedback);
+        self.update_paths(feedback);
         if let Some(message) = message {
             ui.weak(message);
             return;
@@ -170,4 +211,39 @@ impl MeshTab {
             }
         }
     }
+}
+
+/// The camera paths of the scenes in `scenes` that place `mesh`, in its own coordinates (each
+/// once, though a scene and the timeline holding it both place it).
+pub fn paths_over(mesh: &Arc<Value>, scenes: &[(NodeId, Arc<Value>)]) -> Vec<PathLines> {
+    let mut out: Vec<PathLines> = Vec::new();
+    for (_, value) in scenes {
+        let Ok(mut intro) = Intro::new(std::slice::from_ref(&**value)) else {
+            continue;
+        };
+        let spans: Vec<(f32, f32)> = intro.scene_spans().collect();
+        for (i, (start, end)) in spans.into_iter().enumerate() {
+            let frame = intro.frame(start);
+            if frame.scene != Some(i as u32) {
+                continue;
+            }
+            let Some(camera) = intro.camera(i) else {
+                continue;
+            };
+            for o in &frame.objects {
+                let placed_here = intro
+                    .resources()
+                    .get(o.mesh.0 as usize)
+                    .is_some_and(|r| Arc::ptr_eq(r, mesh));
+                let model = glam::Mat4::from_cols_array(&o.model);
+                if placed_here && model.determinant().abs() > 1e-12 {
+                    let path = PathLines::of(camera, end - start).transformed(model.inverse());
+                    if !out.contains(&path) {
+                        out.push(path);
+                    }
+                }
+            }
+        }
+    }
+    out
 }

@@ -25,10 +25,10 @@ use egui_wgpu::wgpu;
 use grotto_graph::value::ParamValue;
 use grotto_graph::{Edit, Graph, NodeId, registry};
 use grotto_render::{Overlay, Renderer};
-use grotto_runtime::scene::{Camera, Key, View};
+use grotto_runtime::scene::{Key, View};
 use grotto_runtime::{Frame, Intro, Kind, Value};
 
-use crate::view3d::ViewTarget;
+use crate::view3d::{PathLines, ViewTarget};
 
 /// What the paint callback draws: written by [`SceneTab::ui`], drawn in `prepare()`.
 struct Shared {
@@ -38,53 +38,6 @@ struct Shared {
     /// The camera path, drawn over the scene while the free camera looks at it.
     overlay: Overlay,
     target: Option<ViewTarget>,
-}
-
-/// One scene's camera path as the free camera shows it: the camera's positions every 1/20 s,
-/// and its key points.
-#[derive(Clone, Debug, Default)]
-struct PathLines {
-    points: Vec<[f32; 3]>,
-    keys: Vec<[f32; 3]>,
-}
-
-impl PathLines {
-    fn of(camera: &Camera, duration: f32) -> PathLines {
-        let steps = ((duration.max(0.0) * 20.0) as usize).clamp(1, 20_000);
-        let points = (0..=steps)
-            .map(|i| camera.at(duration * i as f32 / steps as f32).position)
-            .collect();
-        let keys = match camera {
-            Camera::Path(keys) => keys.iter().map(|k| k.position).collect(),
-            _ => Vec::new(),
-        };
-        PathLines { points, keys }
-    }
-
-    /// Writes the path (yellow), its keys (orange crosses) and the path's camera now (white)
-    /// into `overlay`; crosses are sized for a view from `eye`.
-    fn draw(&self, overlay: &mut Overlay, now: [f32; 3], eye: [f32; 3]) {
-        const PATH: [f32; 4] = [0.95, 0.8, 0.2, 1.0];
-        const KEY: [f32; 4] = [1.0, 0.45, 0.1, 1.0];
-        const NOW: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
-        for pair in self.points.windows(2) {
-            overlay.line(pair[0], pair[1], PATH);
-        }
-        let mut cross = |p: [f32; 3], colour: [f32; 4]| {
-            let d = glam::Vec3::from(p).distance(glam::Vec3::from(eye));
-            let r = (d * 0.015).max(1e-3);
-            for axis in 0..3 {
-                let (mut a, mut b) = (p, p);
-                a[axis] -= r;
-                b[axis] += r;
-                overlay.line(a, b, colour);
-            }
-        };
-        for k in &self.keys {
-            cross(*k, KEY);
-        }
-        cross(now, NOW);
-    }
 }
 
 /// An intro being built (and stepped to the request's time) on a thread of its own.
@@ -626,7 +579,11 @@ impl SceneTab {
         if let Some(view) = &self.free
             && let Some(path) = self.frame.scene.and_then(|s| self.paths.get(s as usize))
         {
-            path.draw(&mut shared.overlay, self.path_camera, view.position);
+            // Crosses sized for the view from the free camera.
+            let eye = glam::Vec3::from(view.position);
+            path.draw(&mut shared.overlay, Some(self.path_camera), |p| {
+                glam::Vec3::from(p).distance(eye) * 0.015
+            });
         }
         let texture_id = shared.target.as_ref().map(|t| t.texture_id)?;
         drop(guard);

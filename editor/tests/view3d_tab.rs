@@ -6,6 +6,7 @@
 mod common;
 
 use common::*;
+use egui_kittest::kittest::Queryable;
 use egui_kittest::{Harness, SnapshotOptions};
 use grotto_editor::{Document, EditorApp, ViewTab};
 use grotto_graph::NodeId;
@@ -163,4 +164,46 @@ fn a_viewed_mesh_exports_as_gltf_through_the_menu() {
         .unwrap() as usize;
     assert_eq!(doc["accessors"][indices]["count"], 3 * 2 * 255 * 255);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The seaside's hills in the 3D tab carry the scene's camera path, mapped into the mesh's own
+/// coordinates through the inverse of the object's placement (scale 64 at (−32, −1.2, −32)).
+#[test]
+fn a_mesh_a_scene_places_shows_that_scenes_camera_path() {
+    let mut h = editor_on("seaside.json");
+    let graph = &h.state().doc.graph;
+    let hills = graph
+        .nodes
+        .iter()
+        .find(|(_, n)| n.op == "terrain" && n.params.contains_key("scale"))
+        .map(|(id, _)| *id)
+        .unwrap();
+    let scene = output(&h, "seaside");
+    let (_, keys) = grotto_editor::scene_tab::camera_path_of(graph, scene).unwrap();
+    h.state_mut().viewed = Some(hills);
+    h.state_mut().tab = ViewTab::ThreeD;
+    settle(&mut h);
+    h.run_steps(2);
+    let view = h.state().mesh_tab.view().unwrap();
+    assert_eq!(view.paths().len(), 1, "one scene places the hills");
+    let path = &view.paths()[0];
+    assert_eq!(path.keys.len(), keys.len());
+    for (local, key) in path.keys.iter().zip(&keys) {
+        for axis in 0..3 {
+            let offset = [-32.0, -1.2, -32.0][axis];
+            let expected = (key.position[axis] - offset) / 64.0;
+            assert!(
+                (local[axis] - expected).abs() < 1e-4,
+                "key {key:?} in mesh coordinates: {local:?}"
+            );
+        }
+    }
+    assert!(view.overlay_segments() > path.points.len() - 1);
+    if let Ok(out) = std::env::var("GROTTO_PATH3D_PNG") {
+        h.render().unwrap().save(out).unwrap();
+    }
+    // Switched off, no line is drawn; the sea (a mesh of its own, no path of its own) has none.
+    h.get_by_label("Show camera path").click();
+    h.run_steps(2);
+    assert_eq!(h.state().mesh_tab.view().unwrap().overlay_segments(), 0);
 }

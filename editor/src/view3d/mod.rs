@@ -40,6 +40,7 @@
 mod callback;
 mod camera;
 mod geometry;
+mod path;
 mod texture;
 mod viewer;
 
@@ -49,6 +50,7 @@ pub(crate) use callback::ViewTarget;
 pub use camera::{Aabb, MAX_PITCH, OrbitCamera};
 pub use geometry::{HEIGHT_MAP_SCALE, MeshError, height_map_mesh, lumpy_ball, uv_sphere};
 pub use grotto_render::{MeshError as RenderMeshError, PreparedMesh, edge_indices, prepare_mesh};
+pub use path::PathLines;
 pub use texture::TextureError;
 pub(crate) use viewer::orbit_frame;
 pub use viewer::{BACKGROUND, View3d, View3dOptions, View3dStats};

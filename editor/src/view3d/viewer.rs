@@ -21,6 +21,7 @@ use grotto_runtime::{Field, Frame, Value};
 use super::callback::{DrawCallback, Shared, ViewTarget};
 use super::camera::{Aabb, OrbitCamera};
 use super::geometry::{HEIGHT_MAP_SCALE, MeshError, height_map_mesh};
+use super::path::PathLines;
 use super::texture::rgba8_field;
 
 /// Largest side of the offscreen target, in pixels (a 4K screen's width).
@@ -48,6 +49,8 @@ pub struct View3dOptions {
     pub blend_sharpness: f32,
     /// Linear albedo without a texture.
     pub base_colour: [f32; 3],
+    /// Draw the camera paths given by [`View3d::set_paths`].
+    pub camera_paths: bool,
 }
 
 impl Default for View3dOptions {
@@ -57,6 +60,7 @@ impl Default for View3dOptions {
             texture_scale: 1.0,
             blend_sharpness: 4.0,
             base_colour: [0.55, 0.55, 0.58],
+            camera_paths: true,
         }
     }
 }
@@ -97,6 +101,8 @@ pub struct View3d {
     /// Why the mesh and the texture could not be shown, shown in the viewport.
     mesh_error: Option<String>,
     texture_error: Option<String>,
+    /// Camera paths over the mesh, in its coordinates.
+    paths: Vec<PathLines>,
 }
 
 impl core::fmt::Debug for View3d {
@@ -141,7 +147,24 @@ impl View3d {
             texture_id: None,
             mesh_error: None,
             texture_error: None,
+            paths: Vec::new(),
         }
+    }
+
+    /// Camera paths to draw over the mesh (in the mesh's own coordinates): where the scenes
+    /// that place it fly their cameras. Empty for none.
+    pub fn set_paths(&mut self, paths: Vec<PathLines>) {
+        self.paths = paths;
+    }
+
+    /// The camera paths drawn over the mesh.
+    pub fn paths(&self) -> &[PathLines] {
+        &self.paths
+    }
+
+    /// Line segments drawn over the mesh by the last paint (wireframes aside).
+    pub fn overlay_segments(&self) -> usize {
+        self.shared.lock().map_or(0, |s| s.overlay.lines.len() / 2)
     }
 
     /// Shows `mesh`. It is uploaded once, on the next [`View3d::ui`]; setting the same `Arc`
@@ -286,6 +309,10 @@ impl View3d {
                 s.last_upload.as_secs_f64() * 1e3
             ));
             ui.checkbox(&mut self.options.wireframe, "Wireframe");
+            if !self.paths.is_empty() {
+                ui.checkbox(&mut self.options.camera_paths, "Show camera path")
+                    .on_hover_text("Where the scenes that place this mesh fly their camera (yellow), and its keys (orange)");
+            }
             if ui
                 .button("Frame")
                 .on_hover_text("Fit the mesh in the view (or double-click the view)")
@@ -443,6 +470,14 @@ impl View3d {
                 model: math::IDENTITY,
                 colour: LINE_COLOUR,
             });
+        }
+        if self.options.camera_paths {
+            let eye = self.camera.eye();
+            for path in &self.paths {
+                path.draw(&mut shared.overlay, None, |p| {
+                    Vec3::from(p).distance(eye) * 0.012
+                });
+            }
         }
         let Some(texture_id) = shared.target.as_ref().map(|t| t.texture_id) else {
             return;
