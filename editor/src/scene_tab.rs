@@ -178,6 +178,23 @@ impl SceneTab {
         })
     }
 
+    /// The picture the last paint drew, as RGBA8 rows (sRGB-encoded, top first): what the tab
+    /// shows. Reads the offscreen target back (tests; the UI never does).
+    pub fn read_picture(&self) -> Result<([u32; 2], Vec<u8>), String> {
+        let gpu = self.gpu.as_ref().ok_or("the Scene tab has no renderer")?;
+        let shared = gpu
+            .shared
+            .lock()
+            .map_err(|_| "the Scene tab's state is poisoned")?;
+        let target = shared
+            .target
+            .as_ref()
+            .ok_or("the Scene tab has not painted yet")?;
+        let rs = &gpu.render_state;
+        let pixels = target.target.read_rgba8(&rs.device, &rs.queue)?;
+        Ok((target.target.size(), pixels))
+    }
+
     /// The error of the last value that could not be played, if any.
     pub fn error(&self) -> Option<&str> {
         self.error.as_deref()

@@ -405,3 +405,85 @@ fn an_edit_is_prepared_off_the_ui_thread_while_the_last_intro_plays() {
     assert_eq!(tab.frame().camera, expected.camera);
     assert_eq!(tab.frame().particles.len(), expected.particles.len());
 }
+
+/// What `grotto-player PROJECT --frames DIR --fps 1 --from t --to t --size WxH` writes for `graph`
+/// at `t`: the player's own headless path (compile, run the bytecode, draw), as RGBA8.
+fn player_picture(graph: &Graph, t: f32, size: [u32; 2]) -> Vec<u8> {
+    let dir = std::env::temp_dir().join(format!("grotto-scene-tab-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let project = dir.join("scene.json");
+    grotto_graph::project::save(graph, &project).unwrap();
+    let frames = dir.join("frames");
+    let args = grotto_player::args::Args::parse(
+        [
+            project.display().to_string(),
+            "--frames".into(),
+            frames.display().to_string(),
+            "--fps".into(),
+            "1".into(),
+            "--from".into(),
+            t.to_string(),
+            "--to".into(),
+            t.to_string(),
+            "--size".into(),
+            format!("{}x{}", size[0], size[1]),
+        ]
+        .map(std::ffi::OsString::from),
+    )
+    .unwrap();
+    let (written, _) = grotto_player::headless::run(&args, &frames).unwrap();
+    assert_eq!(written, 1);
+    let png = std::fs::read_dir(&frames)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let img = image::open(&png).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (size[0], size[1]));
+    let _ = std::fs::remove_dir_all(&dir);
+    img.into_raw()
+}
+
+#[test]
+fn the_scene_tab_shows_the_players_picture_for_the_same_time() {
+    // A still scene, and one with simulations (the cave's particles, lianas, carpets, moisture).
+    for (sample, output, t) in [("seaside.json", "seaside", 9.5), ("cave.json", "cave", 8.0)] {
+        let mut h = editor_on(sample, output);
+        h.state_mut().scene_tab.time = t;
+        h.step();
+        h.step();
+        h.render().unwrap();
+        let (size, shown) = h.state().scene_tab.read_picture().unwrap();
+        assert!(size[0] > 200 && size[1] > 100, "{size:?}");
+        let expected = player_picture(&h.state().doc.graph, t, size);
+        let diff: Vec<u32> = shown
+            .chunks_exact(4)
+            .zip(expected.chunks_exact(4))
+            .map(|(a, b)| {
+                (0..3)
+                    .map(|c| u32::from(a[c].abs_diff(b[c])))
+                    .max()
+                    .unwrap()
+            })
+            .collect();
+        let mean = diff.iter().sum::<u32>() as f64 / diff.len() as f64;
+        let off = diff.iter().filter(|d| **d > 8).count();
+        if std::env::var_os("GROTTO_SCENE_TAB_PNG").is_some() {
+            let save = |name: &str, px: &[u8]| {
+                image::RgbaImage::from_raw(size[0], size[1], px.to_vec())
+                    .unwrap()
+                    .save(std::env::temp_dir().join(format!("{output}-{name}")))
+                    .unwrap();
+            };
+            save("scene-tab.png", &shown);
+            save("player.png", &expected);
+        }
+        // The same renderer on the same program: equal but for rounding at edges.
+        assert!(
+            mean < 1.0 && off * 200 < diff.len(),
+            "{sample} at {t} s: mean difference {mean:.2} levels, {off} of {} pixels off by more than 8",
+            diff.len()
+        );
+    }
+}
