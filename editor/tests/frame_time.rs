@@ -83,3 +83,55 @@ fn frame_time_with_500_nodes() {
     println!("500 nodes, mean UI frame: {ui_ms:.1} ms (as opened), {all_ms:.1} ms (all framed)");
     println!("500 nodes, UI frame + wgpu render: {render_ms:.1} ms");
 }
+
+/// From a parameter edit of a texture at the root of the cave scene (the wall's perlin) to the
+/// edited scene on screen, at the scene's start and 10 s in (where the simulations are replayed
+/// up to the current time): the worker's evaluation (only what the edit changes), then the
+/// Scene tab's preparation of the new intro. Prints the figures editor/README.md quotes.
+#[test]
+#[ignore = "a measurement: run with --ignored --nocapture"]
+fn edit_to_scene_frame_in_the_cave() {
+    use grotto_editor::ViewTab;
+    use grotto_graph::Edit;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../samples/cave.json");
+    let graph = grotto_graph::project::load(&path).unwrap().graph;
+    let scene = graph.outputs.iter().find(|o| o.name == "cave").unwrap().node;
+    let perlin = graph
+        .nodes
+        .iter()
+        .find(|(_, n)| n.op == "perlin")
+        .map(|(id, _)| *id)
+        .unwrap();
+    let mut app = EditorApp::new(Document::new(graph), None);
+    app.viewed = Some(scene);
+    app.tab = ViewTab::Scene;
+    let mut h = harness_no_render(app);
+    settle(&mut h);
+    for (i, t) in [0.0, 10.0].into_iter().enumerate() {
+        h.state_mut().scene_tab.time = t;
+        h.step();
+        let start = std::time::Instant::now();
+        h.state_mut().apply(
+            Edit::SetParam {
+                node: perlin,
+                param: "seed".into(),
+                value: Some(grotto_graph::value::ParamValue::Num(50.0 + i as f32)),
+            },
+            false,
+        );
+        let ctx = h.ctx.clone();
+        h.state_mut().settle(&ctx);
+        let evaluated = start.elapsed();
+        h.step();
+        assert!(h.state_mut().scene_tab.wait_prepared(std::time::Duration::from_secs(120)));
+        h.step();
+        let shown = start.elapsed();
+        assert!(h.state().scene_tab.error().is_none());
+        println!(
+            "cave, edit at {t:4.1} s: evaluated in {:.0} ms, new frame on screen after {:.0} ms (preparation {:.0} ms)",
+            evaluated.as_secs_f64() * 1e3,
+            shown.as_secs_f64() * 1e3,
+            h.state().scene_tab.last_prepare_seconds().unwrap_or(0.0) * 1e3
+        );
+    }
+}
