@@ -14,9 +14,11 @@
 //! The UI asks for a node's thumbnail whenever the node has a new value ([`Thumbnailer::ask`];
 //! asking again for the same `Arc` is free) and takes finished pictures each frame
 //! ([`Thumbnailer::drain`]). The thread draws the newest value of each node and skips the ones
-//! an edit replaced while they waited, so a slider drag never builds a backlog. Drawing needs the
-//! device only: the UI thread is never blocked by a thumbnail, and a failed one (a scene that
-//! cannot be played) leaves the node's text in place.
+//! an edit replaced while they waited, so a slider drag never builds a backlog. The thread draws
+//! on a wgpu device of its own (from the adapter eframe chose), never on eframe's: wgpu refuses
+//! to reconfigure a window's surface while another thread submits to its queue. The UI thread is
+//! never blocked by a thumbnail, and a failed one (a scene that cannot be played) leaves the
+//! node's text in place.
 
 use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
@@ -80,21 +82,31 @@ impl std::fmt::Debug for Thumbnailer {
 }
 
 impl Thumbnailer {
-    /// Starts the thread, drawing with `render_state`'s device (`None` if no thread could be
-    /// started: nodes then keep their text).
+    /// Starts the thread, drawing on a device of its own from `render_state`'s adapter (the
+    /// GPU eframe chose). Not eframe's device: wgpu refuses to reconfigure a window's surface
+    /// (on every resize) while another thread submits to the same queue. `None` if no thread
+    /// could be started; without a device the nodes keep their text.
     pub fn start(render_state: &egui_wgpu::RenderState) -> Option<Thumbnailer> {
         let (job_tx, job_rx) = channel::<Job>();
         let (done_tx, done_rx) = channel::<Done>();
         let pending = Arc::new(AtomicUsize::new(0));
-        let device = render_state.device.clone();
-        let queue = render_state.queue.clone();
-        let samples = msaa_samples(&render_state.adapter, FORMAT);
+        let adapter = render_state.adapter.clone();
         let counter = Arc::clone(&pending);
         let thread = std::thread::Builder::new()
             .name("grotto-thumbs".into())
             .spawn(move || {
-                let mut painter = Painter::new(device, queue, samples);
-                run(&job_rx, &done_tx, &counter, &mut painter);
+                let descriptor = grotto_render::setup::device_descriptor(&adapter);
+                match pollster::block_on(adapter.request_device(&descriptor)) {
+                    Ok((device, queue)) => {
+                        let samples = msaa_samples(&adapter, FORMAT);
+                        let mut painter = Painter::new(device, queue, samples);
+                        run(&job_rx, &done_tx, &counter, &mut |v| painter.draw(v));
+                    }
+                    Err(e) => {
+                        let why = format!("no device for thumbnails: {e}");
+                        run(&job_rx, &done_tx, &counter, &mut |_| Err(why.clone()));
+                    }
+                }
             })
             .ok()?;
         Some(Thumbnailer {
@@ -163,7 +175,12 @@ impl Drop for Thumbnailer {
     }
 }
 
-fn run(jobs: &Receiver<Job>, done: &Sender<Done>, pending: &AtomicUsize, painter: &mut Painter) {
+fn run(
+    jobs: &Receiver<Job>,
+    done: &Sender<Done>,
+    pending: &AtomicUsize,
+    draw: &mut dyn FnMut(&Arc<Value>) -> Result<Rgba, String>,
+) {
     // Waiting jobs, the newest per node.
     let mut waiting: BTreeMap<NodeId, Arc<Value>> = BTreeMap::new();
     let take = |waiting: &mut BTreeMap<NodeId, Arc<Value>>, job: Job| {
@@ -180,7 +197,7 @@ fn run(jobs: &Receiver<Job>, done: &Sender<Done>, pending: &AtomicUsize, painter
             let Some((node, value)) = waiting.pop_first() else {
                 break;
             };
-            let picture = painter.draw(&value);
+            let picture = draw(&value);
             let _ = done.send(Done {
                 node,
                 value,

@@ -123,7 +123,11 @@ impl Viewer2d {
             return;
         };
         if value.field().is_none() {
-            ui.weak("A mesh: see the 3D tab.");
+            ui.weak(match value.kind() {
+                Kind::Mesh => "A mesh: see the 3D tab.",
+                Kind::Scene | Kind::Timeline => "A scene: play it in the Scene tab.",
+                _ => "A scene part: it shows in the scene that uses it (Scene tab).",
+            });
             return;
         }
         let depth = value.field().map_or(1, |f| {

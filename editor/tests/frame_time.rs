@@ -95,7 +95,12 @@ fn edit_to_scene_frame_in_the_cave() {
     use grotto_graph::Edit;
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../samples/cave.json");
     let graph = grotto_graph::project::load(&path).unwrap().graph;
-    let scene = graph.outputs.iter().find(|o| o.name == "cave").unwrap().node;
+    let scene = graph
+        .outputs
+        .iter()
+        .find(|o| o.name == "cave")
+        .unwrap()
+        .node;
     let perlin = graph
         .nodes
         .iter()
@@ -123,7 +128,11 @@ fn edit_to_scene_frame_in_the_cave() {
         h.state_mut().settle(&ctx);
         let evaluated = start.elapsed();
         h.step();
-        assert!(h.state_mut().scene_tab.wait_prepared(std::time::Duration::from_secs(120)));
+        assert!(
+            h.state_mut()
+                .scene_tab
+                .wait_prepared(std::time::Duration::from_secs(120))
+        );
         h.step();
         let shown = start.elapsed();
         assert!(h.state().scene_tab.error().is_none());
