@@ -15,6 +15,9 @@
 //! a time; a value that arrives meanwhile waits as the newest, and values between are skipped
 //! (a slider drag shows each intro that finished, never a backlog). The prepared intro has
 //! stepped to the time the request was made at, so installing it costs the UI one frame's step.
+//! A scrub of more than half a second into a scene that simulates hands the intro itself to
+//! that thread to step (a seek); the offscreen target keeps the last picture meanwhile, and the
+//! controls stay live.
 
 use std::sync::mpsc::{Receiver, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
@@ -40,33 +43,66 @@ struct Shared {
     target: Option<ViewTarget>,
 }
 
-/// An intro being built (and stepped to the request's time) on a thread of its own.
+/// An intro being built, or stepped to a new time, on a thread of its own.
 struct Preparation {
     result: Receiver<Result<Intro, String>>,
     /// When it was asked for, for the edit-to-frame time.
     since: Instant,
+    /// A seek: the tab's own intro stepped to a time far from its last frame (no new value).
+    seek: bool,
+    /// The time the intro is stepped to.
+    time: f32,
 }
+
+/// Scrubs by more than this many seconds step the simulations off the UI thread.
+const SEEK_OFF_THREAD: f32 = 0.5;
 
 impl Preparation {
     /// Starts building the intro of `value`, stepped to `time`. Without a thread (none could be
     /// started) the work is done now and the result is ready at once.
     fn start(value: Arc<Value>, time: f32) -> Preparation {
+        Preparation::spawn(false, time, move || prepare(&value, time))
+    }
+
+    /// Starts stepping `intro` to `time` (a scrub far ahead replays its simulations).
+    fn seek(mut intro: Intro, time: f32) -> Preparation {
+        Preparation::spawn(true, time, move || {
+            let mut frame = Frame::default();
+            intro.frame_into(time.clamp(0.0, intro.duration()), &mut frame);
+            Ok(intro)
+        })
+    }
+
+    fn spawn(
+        seek: bool,
+        time: f32,
+        work: impl FnOnce() -> Result<Intro, String> + Send + 'static,
+    ) -> Preparation {
         let (tx, rx) = channel();
-        let since = Instant::now();
+        // The work stays reachable if no thread can be started, and is then done here.
+        let work = Arc::new(Mutex::new(Some(work)));
         let job = {
-            let (tx, value) = (tx.clone(), Arc::clone(&value));
+            let (tx, work) = (tx.clone(), Arc::clone(&work));
             move || {
-                let _ = tx.send(prepare(&value, time));
+                if let Some(w) = work.lock().ok().and_then(|mut w| w.take()) {
+                    let _ = tx.send(w());
+                }
             }
         };
         if std::thread::Builder::new()
             .name("grotto-scene".into())
             .spawn(job)
             .is_err()
+            && let Some(w) = work.lock().ok().and_then(|mut w| w.take())
         {
-            let _ = tx.send(prepare(&value, time));
+            let _ = tx.send(w());
         }
-        Preparation { result: rx, since }
+        Preparation {
+            result: rx,
+            since: Instant::now(),
+            seek,
+            time,
+        }
     }
 }
 
@@ -103,6 +139,10 @@ pub struct SceneTab {
     pub loop_to: f32,
     duration: f32,
     spans: Vec<(f32, f32)>,
+    /// Whether each scene simulates anything (its seeks run off the UI thread).
+    simulated: Vec<bool>,
+    /// The time the intro's simulations were last stepped to.
+    stepped_to: f32,
     error: Option<String>,
     /// The last frame description, and how long it took to compute.
     frame: Frame,
@@ -253,10 +293,23 @@ impl SceneTab {
                 Err(true) => return, // not ready yet
                 Err(false) => Err("the scene thread stopped without an intro".into()),
             };
-            let since = p.since;
+            let (since, seek, time) = (p.since, p.seek, p.time);
             self.preparing = None;
-            self.install(result);
-            self.last_prepare = Some(since.elapsed().as_secs_f64());
+            if result.is_ok() {
+                self.stepped_to = time;
+            }
+            match (seek, result) {
+                (true, Ok(intro)) => self.with_intro(|slot| *slot = Some(intro)),
+                (true, Err(e)) => {
+                    // The intro went with the thread: build it again from the value.
+                    self.error = Some(e);
+                    self.queued = self.queued.take().or_else(|| self.shown.clone());
+                }
+                (false, result) => {
+                    self.install(result);
+                    self.last_prepare = Some(since.elapsed().as_secs_f64());
+                }
+            }
             if let Some(v) = self.queued.take() {
                 self.preparing = Some(Preparation::start(v, self.time));
             }
@@ -278,6 +331,9 @@ impl SceneTab {
                 let first = self.duration == 0.0;
                 self.duration = intro.duration();
                 self.spans = intro.scene_spans().collect();
+                self.simulated = (0..self.spans.len())
+                    .map(|i| intro.sim_counts(i).is_some_and(|c| c.systems > 0))
+                    .collect();
                 self.paths = self
                     .spans
                     .iter()
@@ -317,9 +373,31 @@ impl SceneTab {
         }
     }
 
-    /// The frame description at the current time.
+    /// Whether showing `t` means a long replay of a simulation: a jump of more than
+    /// [`SEEK_OFF_THREAD`] from the last frame, into a scene that simulates.
+    fn is_far_seek(&self, t: f32) -> bool {
+        let scene = self
+            .spans
+            .iter()
+            .position(|(start, end)| t >= *start && t < *end)
+            .or(self.spans.len().checked_sub(1));
+        (t - self.stepped_to).abs() > SEEK_OFF_THREAD
+            && scene.is_some_and(|i| self.simulated.get(i).copied().unwrap_or(false))
+    }
+
+    /// The frame description at the current time. A far seek in a simulated scene hands the
+    /// intro to a thread instead, and the last frame stays on screen until it is back.
     fn compute_frame(&mut self) {
         let t = self.time;
+        if self.is_far_seek(t) {
+            // Behind a preparation in flight, the seek waits for it (the last frame stays).
+            if self.preparing.is_none()
+                && let Some(intro) = self.with_intro(Option::take)
+            {
+                self.preparing = Some(Preparation::seek(intro, t));
+            }
+            return;
+        }
         let start = Instant::now();
         let mut frame = std::mem::take(&mut self.frame);
         let had = self.with_intro(|slot| match slot {
@@ -330,6 +408,7 @@ impl SceneTab {
             None => false,
         });
         if had {
+            self.stepped_to = t;
             self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
         }
         self.path_camera = frame.camera.view.position;
@@ -353,7 +432,8 @@ impl SceneTab {
         let mut edits = Vec::new();
         self.update(value);
         let playable = value.is_some_and(|v| is_playable(v));
-        let has_intro = self.with_intro(|slot| slot.is_some());
+        let seeking = self.preparing.as_ref().is_some_and(|p| p.seek);
+        let has_intro = seeking || self.with_intro(|slot| slot.is_some());
         if self.preparing.is_some() {
             // Look again soon: the prepared intro arrives on another thread.
             ui.ctx().request_repaint_after(Duration::from_millis(30));

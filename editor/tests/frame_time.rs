@@ -115,6 +115,12 @@ fn edit_to_scene_frame_in_the_cave() {
     for (i, t) in [0.0, 10.0].into_iter().enumerate() {
         h.state_mut().scene_tab.time = t;
         h.step();
+        assert!(
+            h.state_mut()
+                .scene_tab
+                .wait_prepared(std::time::Duration::from_secs(120))
+        );
+        h.step();
         let start = std::time::Instant::now();
         h.state_mut().apply(
             Edit::SetParam {

@@ -59,6 +59,20 @@ fn player_frame(graph: &Graph, t: f32) -> grotto_runtime::Frame {
     intro.frame(t)
 }
 
+/// Scrubs to `t` and waits until the tab shows it (a far seek into a simulated scene is
+/// stepped off the UI thread).
+fn show(h: &mut Harness<'_, EditorApp>, t: f32) {
+    h.state_mut().scene_tab.time = t;
+    h.step();
+    assert!(
+        h.state_mut()
+            .scene_tab
+            .wait_prepared(std::time::Duration::from_secs(120))
+    );
+    h.step();
+    assert_eq!(h.state().scene_tab.frame().time, t);
+}
+
 /// The Scene tab's picture, as RGBA pixels of the panel's viewer area.
 fn picture(h: &mut Harness<'_, EditorApp>) -> Vec<u8> {
     let img = h.render().unwrap();
@@ -360,8 +374,7 @@ fn cave_wall_perlin(graph: &Graph) -> NodeId {
 fn an_edit_is_prepared_off_the_ui_thread_while_the_last_intro_plays() {
     let mut h = editor_on("cave.json", "cave");
     assert!(h.state().scene_tab.error().is_none());
-    h.state_mut().scene_tab.time = 8.0;
-    h.step();
+    show(&mut h, 8.0);
     let before = h.state().scene_tab.frame().clone();
     assert_eq!(before.time, 8.0);
     assert_eq!(before.scene, Some(0));
@@ -450,9 +463,7 @@ fn the_scene_tab_shows_the_players_picture_for_the_same_time() {
     // A still scene, and one with simulations (the cave's particles, lianas, carpets, moisture).
     for (sample, output, t) in [("seaside.json", "seaside", 9.5), ("cave.json", "cave", 8.0)] {
         let mut h = editor_on(sample, output);
-        h.state_mut().scene_tab.time = t;
-        h.step();
-        h.step();
+        show(&mut h, t);
         h.render().unwrap();
         let (size, shown) = h.state().scene_tab.read_picture().unwrap();
         assert!(size[0] > 200 && size[1] > 100, "{size:?}");
@@ -486,4 +497,41 @@ fn the_scene_tab_shows_the_players_picture_for_the_same_time() {
             diff.len()
         );
     }
+}
+
+#[test]
+fn scrubbing_far_into_a_simulated_scene_steps_it_off_the_ui_thread() {
+    let mut h = editor_on("cave.json", "cave");
+    assert_eq!(h.state().scene_tab.frame().time, 0.0);
+    // 12 s of the cave's particles, lianas and carpets: replayed on the scene thread.
+    h.state_mut().scene_tab.time = 12.0;
+    h.step();
+    let tab = &h.state().scene_tab;
+    assert!(tab.is_preparing(), "the seek ran on the UI thread");
+    assert_eq!(
+        tab.frame().time,
+        0.0,
+        "the last frame stays while the seek runs"
+    );
+    // The controls stay up meanwhile.
+    h.get_by_label("▶ Play");
+    assert!(
+        h.state_mut()
+            .scene_tab
+            .wait_prepared(std::time::Duration::from_secs(120))
+    );
+    h.step();
+    let shown = h.state().scene_tab.frame().clone();
+    let expected = player_frame(&h.state().doc.graph, 12.0);
+    assert_eq!(shown.time, 12.0);
+    assert_eq!(shown.camera, expected.camera);
+    assert_eq!(
+        shown.particles, expected.particles,
+        "the simulation at 12 s"
+    );
+    // A small step (playing) is computed at once.
+    h.state_mut().scene_tab.time = 12.2;
+    h.step();
+    assert!(!h.state().scene_tab.is_preparing());
+    assert_eq!(h.state().scene_tab.frame().time, 12.2);
 }
