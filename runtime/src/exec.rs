@@ -22,7 +22,8 @@ use alloc::vec::Vec;
 use core::sync::atomic::AtomicBool;
 
 use crate::bytecode::Instr;
-use crate::field::{Field, Mesh, Value};
+use crate::field::{Field, Kind, Mesh, Value};
+use crate::ops::outputs;
 use crate::ops::{self, OpCtx};
 use crate::par::{Par, Workers};
 use crate::validate::ValidatedProgram;
@@ -118,8 +119,12 @@ impl Observer for NoObserver {}
 /// by an allocation of exactly its length, so the validator can bound what it holds by the
 /// largest values freed so far (a buffer reused for a shorter field would hold more bytes than
 /// that field is accounted for). Used only on the executor's thread.
+///
+/// Without the `fast` feature the pool keeps nothing (every output is a fresh allocation, the
+/// same bits in less code): it then holds less than the validator accounts for it.
 #[derive(Debug, Default)]
 pub struct Pool {
+    #[cfg(feature = "fast")]
     buffers: core::cell::RefCell<Vec<Vec<f32>>>,
 }
 
@@ -128,25 +133,37 @@ impl Pool {
 
     /// A buffer of `len` values with unspecified contents, if one fits.
     pub fn take(&self, len: usize) -> Option<Vec<f32>> {
-        let mut buffers = self.buffers.try_borrow_mut().ok()?;
-        let i = buffers.iter().position(|b| b.capacity() == len)?;
-        let mut v = buffers.remove(i);
-        v.resize(len, 0.0);
-        Some(v)
+        #[cfg(feature = "fast")]
+        {
+            let mut buffers = self.buffers.try_borrow_mut().ok()?;
+            let i = buffers.iter().position(|b| b.capacity() == len)?;
+            let mut v = buffers.remove(i);
+            v.resize(len, 0.0);
+            Some(v)
+        }
+        #[cfg(not(feature = "fast"))]
+        {
+            let _ = len;
+            None
+        }
     }
 
     /// Keeps a buffer for reuse (the oldest is dropped when the pool is full).
     pub fn give(&self, buffer: Vec<f32>) {
+        #[cfg(feature = "fast")]
         if let Ok(mut buffers) = self.buffers.try_borrow_mut() {
             if buffers.len() == Self::CAPACITY {
                 buffers.remove(0);
             }
             buffers.push(buffer);
         }
+        #[cfg(not(feature = "fast"))]
+        drop(buffer);
     }
 
     /// Drops every kept buffer.
     pub fn clear(&self) {
+        #[cfg(feature = "fast")]
         if let Ok(mut buffers) = self.buffers.try_borrow_mut() {
             buffers.clear();
         }
@@ -207,20 +224,22 @@ fn try_clone(value: &Value) -> Result<Value, ExecError> {
     Ok(match value {
         Value::Field(f) => Value::Field(field(f)?),
         Value::Cube(f) => Value::Cube(field(f)?),
-        Value::Mesh(m) => Value::Mesh(Mesh {
+        Value::Mesh(m) if const { outputs(Kind::Mesh) } => Value::Mesh(Mesh {
             positions: copy(&m.positions)?,
             normals: copy(&m.normals)?,
             uvs: copy(&m.uvs)?,
             indices: copy(&m.indices)?,
         }),
         // Scene parts share their content through `Arc`s; what a clone copies is bounded by
-        // validation (objects, keys, characters) and small.
-        Value::Material(_)
-        | Value::Object(_)
-        | Value::Camera(_)
-        | Value::Text(_)
-        | Value::Scene(_)
-        | Value::Timeline(_) => value.clone(),
+        // validation (objects, keys, characters) and small. A kind that no operator of this
+        // build outputs cannot be here, and its copy is not linked (an intro without scenes).
+        Value::Material(v) if const { outputs(Kind::Material) } => Value::Material(v.clone()),
+        Value::Object(v) if const { outputs(Kind::Object) } => Value::Object(v.clone()),
+        Value::Camera(v) if const { outputs(Kind::Camera) } => Value::Camera(v.clone()),
+        Value::Text(v) if const { outputs(Kind::Text) } => Value::Text(v.clone()),
+        Value::Scene(v) if const { outputs(Kind::Scene) } => Value::Scene(v.clone()),
+        Value::Timeline(v) if const { outputs(Kind::Timeline) } => Value::Timeline(v.clone()),
+        _ => unreachable!("only operators of this build make values"),
     })
 }
 
@@ -426,8 +445,12 @@ impl Executor {
                             Arc::new(value)
                         }
                     };
-                    // Inputs whose last use this was: their buffers serve later outputs.
+                    // Inputs whose last use this was: their buffers serve later outputs (with
+                    // `fast`; without it the pool keeps nothing, and they are simply dropped).
+                    #[cfg(feature = "fast")]
                     self.recycle_inputs(&mut inputs);
+                    #[cfg(not(feature = "fast"))]
+                    drop(inputs);
                     observer.produced(index, &value);
                     stack.push(value);
                 }

@@ -13,6 +13,11 @@ use crate::bytecode::{DecodeError, Instr, Program};
 use crate::field::{Kind, Shape, ValueType};
 use crate::ops::{self, Counted, InferCtx, TypeError};
 
+/// Whether values of this build can be scene parts or meshes: only kinds that a compiled operator
+/// outputs reach the checks, so the others' bookkeeping is left out of an intro that has none.
+const SCENE_PARTS: bool = ops::outputs_scene_parts();
+const MESHES: bool = ops::outputs(Kind::Mesh);
+
 /// Resource limits a program must fit before it runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Limits {
@@ -597,7 +602,7 @@ impl Program {
                     // from `live` to the pool, so the peak needs no second check here.)
                     live += out_bytes;
                     let holder = refs.len() - 1;
-                    let scene_part = ty.kind.is_scene_part();
+                    let scene_part = SCENE_PARTS && ty.kind.is_scene_part();
                     for v in stack.drain(base..) {
                         if scene_part {
                             // A scene part keeps its inputs (meshes, textures): they stay live
@@ -766,7 +771,9 @@ fn release(
         if r.0 == 0 {
             *live -= r.1;
             freed(id, r.1);
-            pending.extend(holds.held_by(id));
+            if SCENE_PARTS {
+                pending.extend(holds.held_by(id));
+            }
         }
     }
 }
@@ -798,12 +805,12 @@ impl PoolBound {
 /// Every axis within its limit (a mesh within its triangle bound) and the byte count
 /// representable on this machine.
 fn check_type(ty: &ValueType, limits: &Limits) -> Result<(), ValidateErrorKind> {
-    if ty.kind.is_scene_part() {
+    if SCENE_PARTS && ty.kind.is_scene_part() {
         // Operators bound their parts' counts against the limits in `infer`.
         ty.bytes().ok_or(ValidateErrorKind::Overflow)?;
         return Ok(());
     }
-    if ty.kind == Kind::Mesh {
+    if MESHES && ty.kind == Kind::Mesh {
         if ty.max_triangles() > limits.max_triangles {
             return Err(ValidateErrorKind::TooManyTriangles {
                 bound: ty.max_triangles(),

@@ -16,7 +16,7 @@ use alloc::vec::Vec;
 
 use crate::bytecode::{Instr, Program};
 use crate::exec::ExecError;
-use crate::field::Value;
+use crate::field::{Kind, Value};
 
 use super::def::{InferCtx, Inferred, OpCtx, OpDef, TypeError};
 
@@ -42,6 +42,32 @@ pub fn used_by(program: &Program) -> Vec<&'static OpDef> {
 /// Whether the operator with this opcode is compiled into this build.
 pub const fn compiled(opcode: u8) -> bool {
     in_mask(&COMPILED, opcode)
+}
+
+/// Whether an operator compiled into this build outputs values of `kind`: values of any other
+/// kind cannot exist in a run, so code that only handles them (the executor's copy of a scene
+/// part, say) can be left out of builds without such an operator.
+pub const fn outputs(kind: Kind) -> bool {
+    let mut i = 0;
+    while i < super::DECLARED.len() {
+        let def = &super::DECLARED[i];
+        if compiled(def.opcode) && def.output as u8 == kind as u8 {
+            return true;
+        }
+        i += 1;
+    }
+    false
+}
+
+/// Whether an operator compiled into this build outputs a scene part (a material, objects, a
+/// camera, captions, scenes or a timeline).
+pub const fn outputs_scene_parts() -> bool {
+    outputs(Kind::Material)
+        || outputs(Kind::Object)
+        || outputs(Kind::Camera)
+        || outputs(Kind::Text)
+        || outputs(Kind::Scene)
+        || outputs(Kind::Timeline)
 }
 
 const fn in_mask(mask: &[u64; 4], opcode: u8) -> bool {

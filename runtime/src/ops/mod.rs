@@ -34,6 +34,7 @@ pub use filter::{SLOPE_UNIT, blur_radii, box_blur, box_blur_axis, box_blur_refer
 #[cfg(feature = "meta")]
 pub use gate::feature;
 pub use gate::{FEATURE_PREFIX, compiled, used_by};
+pub(crate) use gate::{outputs, outputs_scene_parts};
 pub use geometry::{Extract, MC, MT, NormalMode, Scheme, extract, noise_1d, terrain, tunnel_curve};
 pub use midpoint::{midpoint_field, midpoint_raw};
 pub use perlin::{PerlinParams, perlin_point, perlin_reference};
