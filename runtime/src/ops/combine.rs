@@ -253,23 +253,14 @@ fn binary(
         ctx.field(1).shape().channels as usize,
     );
     let out_channels = ctx.out.shape.channels as usize;
+    // Inputs of one channel count: written into the first input's buffer, which saves an
+    // allocation and a pass (`fast` only; the general loop below gives the same bits, since
+    // `expand` reads such samples as they are and alpha comes from the first input).
+    #[cfg(feature = "fast")]
     if ca == cb {
         let mut out = ctx.take_field(0)?;
         let b = ctx.field(1);
         let row_len = out.shape().row_len();
-        // Without `fast`, one loop over the colour channels of any channel count.
-        #[cfg(not(feature = "fast"))]
-        {
-            let colour = if ca == 4 { 3 } else { ca };
-            rows(&ctx.par, out.data_mut(), row_len, |r, row| {
-                for (o, s) in row.chunks_exact_mut(ca).zip(b.row(r).chunks_exact(ca)) {
-                    for c in 0..colour {
-                        o[c] = f(o[c], s[c]);
-                    }
-                }
-            })?;
-        }
-        #[cfg(feature = "fast")]
         if ca == 4 {
             rows(&ctx.par, out.data_mut(), row_len, |r, row| {
                 for (o, s) in row.chunks_exact_mut(4).zip(b.row(r).chunks_exact(4)) {
@@ -491,6 +482,10 @@ fn per_sample_2(
     per_sample_3(ctx, move |a, ca, b, cb, _, o| f(a, ca, b, cb, o))
 }
 
+/// The per-sample function of [`per_sample_3`], called through `dyn` without `fast`.
+#[cfg(not(feature = "fast"))]
+type SampleFn<'a> = dyn Fn(&[f32], usize, &[f32], usize, usize, &mut [f32]) + Sync + 'a;
+
 /// [`per_sample_2`] that also passes the sample's index (for a third input read by the caller).
 fn per_sample_3(
     ctx: &mut OpCtx<'_>,
@@ -498,7 +493,7 @@ fn per_sample_3(
 ) -> Result<Value, ExecError> {
     // Without `fast`, one copy of the loops for blend and mix, calling `f` through `dyn`.
     #[cfg(not(feature = "fast"))]
-    let f: &(dyn Fn(&[f32], usize, &[f32], usize, usize, &mut [f32]) + Sync) = &f;
+    let f: &SampleFn<'_> = &f;
     per_sample_3_with(ctx, f)
 }
 
@@ -550,6 +545,40 @@ pub fn run_gradient(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let stops = p.stops();
     let smooth = p.u32() == 1;
     let lut = gradient_lut(stops, smooth).ok_or_else(super::def::oom)?;
+    #[cfg(feature = "fast")]
+    return gradient_fast(ctx, lut);
+    // The reference: one sample at a time, straight from the table (`lut[i + 1] − lut[i]` is the
+    // subtraction the fast path makes once per interval, so the same bits).
+    #[cfg(not(feature = "fast"))]
+    {
+        let src = ctx.field(0);
+        let ch = src.shape().channels as usize;
+        let mut out = ctx.alloc_out_for_overwrite()?;
+        let row_len = out.shape().row_len();
+        rows(&ctx.par, out.data_mut(), row_len, |r, row| {
+            for (o, s) in row.chunks_exact_mut(4).zip(src.row(r).chunks_exact(ch)) {
+                let v = if ch >= 3 {
+                    luma(s[0], s[1], s[2])
+                } else {
+                    s[0]
+                };
+                let t = v.clamp(0.0, 1.0) * LUT_SIZE as f32;
+                // `as` saturates and maps NaN to 0, like the `usize` conversion of the definition.
+                let i = (t as i32).min(LUT_SIZE as i32 - 1) as usize;
+                let f = t - i as f32;
+                let (a, b) = (&lut[i], &lut[i + 1]);
+                for c in 0..4 {
+                    o[c] = a[c] + f * (b[c] - a[c]);
+                }
+            }
+        })?;
+        Ok(ctx.wrap(out))
+    }
+}
+
+/// [`run_gradient`] in chunks of samples, from a table of intervals.
+#[cfg(feature = "fast")]
+fn gradient_fast(ctx: &mut OpCtx<'_>, lut: alloc::vec::Vec<[f32; 4]>) -> Result<Value, ExecError> {
     // Interval i: its first node and the difference to the next, `b − a` computed once here
     // rather than per sample (the same subtraction, so the same bits).
     let mut intervals: alloc::vec::Vec<[[f32; 4]; 2]> = alloc::vec::Vec::new();
@@ -590,6 +619,7 @@ pub fn run_gradient(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
 /// `t = clamp(v)·1020`, `i = min(⌊t⌋, 1019)`, `f = t − i`. Chunks of 64 samples: first every
 /// `(i, f)` (a loop the compiler vectorises), then the table lookups. `grey(k, v)` writes the
 /// grey values of samples `k..k + v.len()`.
+#[cfg(feature = "fast")]
 #[inline]
 fn gradient_row(out: &mut [f32], intervals: &[[[f32; 4]; 2]], grey: impl Fn(usize, &mut [f32])) {
     const CHUNK: usize = 64;

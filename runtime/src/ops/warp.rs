@@ -268,7 +268,14 @@ pub fn run_normal_map(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
             o[1] = ny * inv * 0.5 + 0.5;
             o[2] = inv * 0.5 + 0.5;
         };
+        // Without `fast`, every sample with wrapping (the same neighbours, so the same bits).
+        #[cfg(not(feature = "fast"))]
+        for x in 0..w {
+            let (l, r) = ((x + w - 1) % w, (x + 1) % w);
+            normal(&mut o[x * 3..x * 3 + 3], mid[l], mid[r], up[x], down[x]);
+        }
         // Interior samples without wrapping, then the first and last with it.
+        #[cfg(feature = "fast")]
         for x in 1..w.saturating_sub(1) {
             normal(
                 &mut o[x * 3..x * 3 + 3],
@@ -278,6 +285,7 @@ pub fn run_normal_map(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
                 down[x],
             );
         }
+        #[cfg(feature = "fast")]
         for x in [0, w - 1] {
             let (l, r) = ((x + w - 1) % w, (x + 1) % w);
             normal(&mut o[x * 3..x * 3 + 3], mid[l], mid[r], up[x], down[x]);
