@@ -58,6 +58,7 @@ pub struct Consts {
 }
 
 impl Batch {
+    #[cfg(feature = "fast")]
     pub fn is_full(&self) -> bool {
         self.len == BATCH
     }

@@ -3,6 +3,9 @@
 //!
 //! A row of `w` samples takes `⌈w / 64⌉` words; bit `x % 64` of word `x / 64` is sample `x`, and
 //! the bits past `w` are 0. Layers are `h` rows, stored one after another.
+//!
+//! Only the fast extractor uses them; the reference one (without `fast`) reads samples.
+#![cfg_attr(not(feature = "fast"), allow(dead_code))]
 
 /// Bit `x` of a row of sign words.
 #[cfg(test)]

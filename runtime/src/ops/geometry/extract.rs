@@ -39,6 +39,7 @@
 //! twice and were a fifth of the time on surface-rich volumes.
 
 use alloc::vec::Vec;
+#[cfg(feature = "fast")]
 use core::mem::MaybeUninit;
 
 use crate::exec::{ExecError, ExecErrorKind};
@@ -46,8 +47,10 @@ use crate::field::Mesh;
 use crate::par::Par;
 
 use super::batch::{Batch, Consts};
+#[cfg(feature = "fast")]
 use super::bits::{case, crossings, mixed, signs_of_row};
 use super::tables::Scheme;
+#[cfg(feature = "fast")]
 use super::weld::{Slabs, par_each, split_by};
 
 /// The smallest edge fraction a vertex may have (2⁻¹⁰; `1 − T_MIN` the largest).
@@ -80,6 +83,126 @@ fn zeroed<T: Copy + Default>(len: usize) -> Result<Vec<T>, ExecError> {
 
 /// Extracts the surface as a welded mesh with gradient normals, on `par.threads` threads.
 pub fn extract(job: &Extract<'_>, par: &Par<'_>) -> Result<Mesh, ExecError> {
+    #[cfg(feature = "fast")]
+    return extract_fast(job, par);
+    #[cfg(not(feature = "fast"))]
+    extract_reference(job, par)
+}
+
+/// The reference extractor of a build without `fast`: one thread, one sample and one cell at a
+/// time, no sign words and no slabs. It walks the global vertex order of `weld.rs` (sample layer
+/// by layer; in a layer the in-layer edges, then those going up; each group row by row,
+/// direction by direction, x ascending) and the cells layer by layer, row by row, x ascending —
+/// the order in which the slabs write their runs — so it gives the very same mesh: the same
+/// vertices (computed by the same [`Batch`] code) with the same indices. A first pass counts, so
+/// the mesh is allocated once at its exact size, as the fast path allocates it.
+#[cfg(not(feature = "fast"))]
+fn extract_reference(job: &Extract<'_>, par: &Par<'_>) -> Result<Mesh, ExecError> {
+    let [w, h, d] = job.size;
+    if w < 2 || h < 2 || d < 2 || job.density.len() != w * h * d {
+        return Ok(Mesh::default());
+    }
+    let s = job.scheme;
+    let inside = |x: usize, y: usize, z: usize| job.density[(z * h + y) * w + x] >= job.threshold;
+    // Calls `visit(x, y, dir)` for each crossing edge from sample layer `z` in `dirs`.
+    let edges = |z: usize, dirs: &[u8], visit: &mut dyn FnMut(usize, usize, u8)| {
+        for y in 0..h {
+            for &dir in dirs {
+                let (dx, dy, dz) = (
+                    usize::from(dir & 1),
+                    usize::from(dir >> 1 & 1),
+                    usize::from(dir >> 2 & 1),
+                );
+                if y + dy >= h || z + dz >= d {
+                    continue;
+                }
+                for x in 0..w - dx {
+                    if inside(x, y, z) != inside(x + dx, y + dy, z + dz) {
+                        visit(x, y, dir);
+                    }
+                }
+            }
+        }
+    };
+    // Calls `visit(x, y, case)` for each cell of cell layer `z` (bit `c` of the case: corner `c`,
+    // `x + (c & 1)`, `y + (c >> 1 & 1)`, `z + (c >> 2)`, inside).
+    let cells = |z: usize, visit: &mut dyn FnMut(usize, usize, usize)| {
+        for y in 0..h - 1 {
+            for x in 0..w - 1 {
+                let mut case = 0;
+                for c in 0..8 {
+                    let corner = inside(x + (c & 1), y + (c >> 1 & 1), z + (c >> 2));
+                    case |= usize::from(corner) << c;
+                }
+                visit(x, y, case);
+            }
+        }
+    };
+
+    // Pass 1: the counts.
+    let (mut vertices, mut triangles) = (0usize, 0usize);
+    for z in 0..d {
+        if par.is_cancelled() {
+            return Err(crate::par::Cancelled.into());
+        }
+        edges(z, s.in_layer, &mut |_, _, _| vertices += 1);
+        edges(z, s.cross, &mut |_, _, _| vertices += 1);
+        if z + 1 < d {
+            cells(z, &mut |_, _, c| triangles += s.triangles(c).len() / 3);
+        }
+    }
+    if triangles > job.max_triangles as usize || vertices > job.max_vertices as usize {
+        return Err(ExecError {
+            offset: 0,
+            kind: ExecErrorKind::TooManyTriangles,
+        });
+    }
+    let mut mesh = Mesh {
+        positions: reserved(vertices)?,
+        normals: reserved(vertices)?,
+        uvs: Vec::new(),
+        indices: reserved(3 * triangles)?,
+    };
+
+    // Pass 2: vertices numbered and computed in order, then each cell layer's triangles.
+    let Ids {
+        mut ids,
+        mut batch,
+        offsets,
+    } = Ids::new(job)?;
+    let consts = job.consts();
+    let layer = |z: usize, dirs: &[u8], mesh: &mut Mesh, ids: &mut [u32], batch: &mut Batch| {
+        edges(z, dirs, &mut |x, y, dir| {
+            let number = mesh.positions.len() as u32;
+            ids[job.id_base(dir, z) + y * w + x] = number;
+            job.gather(batch, x, y, z, dir, 0);
+            batch.finish(&consts, |_, p, n| {
+                mesh.positions.push(p);
+                mesh.normals.push(n);
+            });
+        });
+    };
+    layer(0, s.in_layer, &mut mesh, &mut ids, &mut batch);
+    for z in 0..d - 1 {
+        if par.is_cancelled() {
+            return Err(crate::par::Cancelled.into());
+        }
+        layer(z, s.cross, &mut mesh, &mut ids, &mut batch);
+        layer(z + 1, s.in_layer, &mut mesh, &mut ids, &mut batch);
+        let offsets = &offsets[(z & 1) * s.tri_edges.len()..][..s.tri_edges.len()];
+        cells(z, &mut |x, y, c| {
+            let (a, b) = (usize::from(s.starts[c]), usize::from(s.starts[c + 1]));
+            for &o in &offsets[a..b] {
+                mesh.indices.push(ids[o as usize + y * w + x]);
+            }
+        });
+    }
+    Ok(mesh)
+}
+
+/// [`extract`] with sign words, slabs and batches, on `par.threads` threads.
+#[cfg(feature = "fast")]
+fn extract_fast(job: &Extract<'_>, par: &Par<'_>) -> Result<Mesh, ExecError> {
     let [w, h, d] = job.size;
     if w < 2 || h < 2 || d < 2 || job.density.len() != w * h * d {
         return Ok(Mesh::default());
@@ -232,6 +355,7 @@ fn reserved<T>(len: usize) -> Result<Vec<T>, ExecError> {
     Ok(v)
 }
 
+#[cfg(feature = "fast")]
 /// One slab's part of the output: its vertices (numbered from `first`) and its triangles, not
 /// yet written; each is written once, in order, counted by `*_written`.
 struct Out<'a> {
@@ -319,6 +443,7 @@ impl Extract<'_> {
     }
 
     /// The sign words of sample layer `z`.
+    #[cfg(feature = "fast")]
     fn signs_of_layer(&self, z: usize, out: &mut [u64]) {
         let [w, h, _] = self.size;
         let words = w.div_ceil(64);
@@ -394,6 +519,7 @@ impl Extract<'_> {
     }
 }
 
+#[cfg(feature = "fast")]
 /// Sign words of a run of layers from `first` on, and of one more layer `extra_z` kept apart.
 #[derive(Clone, Copy)]
 struct Signs<'a> {
@@ -405,6 +531,7 @@ struct Signs<'a> {
     words: usize,
 }
 
+#[cfg(feature = "fast")]
 /// What passes 1 and 2 share: the job, sign words, the slabs.
 #[derive(Clone, Copy)]
 struct Pass<'a> {
@@ -413,6 +540,7 @@ struct Pass<'a> {
     slabs: Slabs,
 }
 
+#[cfg(feature = "fast")]
 impl Pass<'_> {
     #[inline]
     fn row(&self, z: usize, y: usize) -> &[u64] {

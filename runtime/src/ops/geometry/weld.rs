@@ -16,6 +16,8 @@
 //! run starts. So both slabs refer to one vertex by one index: the weld across the cut is a
 //! shared numbering, no lookup and no comparison of positions. The mesh is therefore the very
 //! mesh of one slab over the whole volume, on any number of threads (and for any slab height).
+//! Without `fast` the reference extractor walks that order in one pass and uses none of this.
+#![cfg_attr(not(feature = "fast"), allow(dead_code))]
 
 use alloc::vec::Vec;
 use core::ops::Range;
