@@ -360,7 +360,7 @@ pub fn run_blend(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
         let mut out = ctx.take_field(0)?;
         let top = ctx.field(1);
         let row_len = out.shape().row_len();
-        ctx.par.rows(out.data_mut(), row_len, |r, row| {
+        rows(&ctx.par, out.data_mut(), row_len, |r, row| {
             for (o, t) in row.chunks_exact_mut(4).zip(top.row(r).chunks_exact(4)) {
                 let alpha = t[3] * opacity;
                 let b = [o[0], o[1], o[2], o[3]];
@@ -382,7 +382,7 @@ pub fn run_blend(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
             let top = ctx.field(1);
             let row_len = out.shape().row_len();
             let alpha = opacity;
-            ctx.par.rows(out.data_mut(), row_len, |r, row| {
+            rows(&ctx.par, out.data_mut(), row_len, |r, row| {
                 for (o, t) in row.iter_mut().zip(top.row(r)) {
                     *o = alpha * *t + (1.0 - alpha) * *o;
                 }
@@ -421,7 +421,7 @@ pub fn run_mix(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
             let mut out = ctx.take_field(0)?;
             let b = ctx.field(1);
             let row_len = out.shape().row_len();
-            ctx.par.rows(out.data_mut(), row_len, |r, row| {
+            rows(&ctx.par, out.data_mut(), row_len, |r, row| {
                 let (b, m) = (b.row(r), m.row(r));
                 match (ca, cm) {
                     (4, 1) => mix_row::<4>(row, b, m.iter().copied()),
@@ -508,10 +508,13 @@ fn per_sample_3_with(
     );
     let width = ctx.out.shape.width() as usize;
     let row_len = ctx.out.shape.row_len();
+    // Into the first input's buffer when it has the output's channels (`fast` only: the loop
+    // below reads the same samples, so it gives the same bits, with one more allocation).
+    #[cfg(feature = "fast")]
     if ca == channels {
         let mut out = ctx.take_field(0)?;
         let b = ctx.field(1);
-        ctx.par.rows(out.data_mut(), row_len, |r, row| {
+        rows(&ctx.par, out.data_mut(), row_len, |r, row| {
             let rb = b.row(r);
             for (x, o) in row.chunks_exact_mut(channels).enumerate() {
                 let mut sa = [0.0f32; 4];
@@ -523,7 +526,7 @@ fn per_sample_3_with(
     }
     let (a, b) = (ctx.field(0), ctx.field(1));
     let mut out = ctx.alloc_out_for_overwrite()?;
-    ctx.par.rows(out.data_mut(), row_len, |r, row| {
+    rows(&ctx.par, out.data_mut(), row_len, |r, row| {
         let (ra, rb) = (a.row(r), b.row(r));
         for (x, o) in row.chunks_exact_mut(channels).enumerate() {
             f(&ra[x * ca..], ca, &rb[x * cb..], cb, r * width + x, o);
@@ -594,7 +597,7 @@ fn gradient_fast(ctx: &mut OpCtx<'_>, lut: alloc::vec::Vec<[f32; 4]>) -> Result<
     let ch = src.shape().channels as usize;
     let mut out = ctx.alloc_out_for_overwrite()?;
     let row_len = out.shape().row_len();
-    ctx.par.rows(out.data_mut(), row_len, |r, row| {
+    rows(&ctx.par, out.data_mut(), row_len, |r, row| {
         let input = src.row(r);
         match ch {
             1 => gradient_row(row, &intervals, |k, v| {
