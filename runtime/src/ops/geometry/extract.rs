@@ -355,9 +355,9 @@ fn reserved<T>(len: usize) -> Result<Vec<T>, ExecError> {
     Ok(v)
 }
 
-#[cfg(feature = "fast")]
 /// One slab's part of the output: its vertices (numbered from `first`) and its triangles, not
 /// yet written; each is written once, in order, counted by `*_written`.
+#[cfg(feature = "fast")]
 struct Out<'a> {
     first: u32,
     positions: &'a mut [MaybeUninit<[f32; 3]>],
@@ -519,8 +519,8 @@ impl Extract<'_> {
     }
 }
 
-#[cfg(feature = "fast")]
 /// Sign words of a run of layers from `first` on, and of one more layer `extra_z` kept apart.
+#[cfg(feature = "fast")]
 #[derive(Clone, Copy)]
 struct Signs<'a> {
     own: &'a [u64],
@@ -531,8 +531,8 @@ struct Signs<'a> {
     words: usize,
 }
 
-#[cfg(feature = "fast")]
 /// What passes 1 and 2 share: the job, sign words, the slabs.
+#[cfg(feature = "fast")]
 #[derive(Clone, Copy)]
 struct Pass<'a> {
     job: &'a Extract<'a>,
