@@ -43,6 +43,9 @@ pub enum Pass {
     Depth,
     /// Opaque meshes (and water, blended) shaded by their material.
     Material(MaterialKind),
+    /// Cutout meshes (a material whose albedo has holes): shaded with depth writes on, their
+    /// holes left out by the fragment's sample mask (`fs_cutout`), after the opaque meshes.
+    Cutout(MaterialKind),
     Sky,
     /// Particles; `true` for additive blending.
     Particles {
@@ -227,6 +230,16 @@ const ADDITIVE: wgpu::BlendState = wgpu::BlendState {
     },
 };
 
+/// The shader of an opaque material kind (cutouts: triplanar and cave).
+fn shader_of(kind: MaterialKind) -> Shader {
+    match kind {
+        MaterialKind::Cave => Shader::Cave,
+        MaterialKind::Terrain => Shader::Terrain,
+        MaterialKind::Water => Shader::Water,
+        MaterialKind::Triplanar => Shader::Triplanar,
+    }
+}
+
 /// Everything that tells pipelines apart, spelled out per [`Pass`].
 struct Spec<'a> {
     shader: Shader,
@@ -285,14 +298,19 @@ impl Pipelines {
                 ..base
             },
             Pass::Material(kind) => Spec {
-                shader: match kind {
-                    MaterialKind::Cave => Shader::Cave,
-                    MaterialKind::Terrain => Shader::Terrain,
-                    _ => Shader::Triplanar,
-                },
+                shader: shader_of(kind),
                 vs: "vs_mesh",
                 fs: "fs_main",
                 groups: vec![&l.view, &l.draw, l.material(kind)],
+                bias: FILL_BIAS,
+                ..base
+            },
+            Pass::Cutout(kind) => Spec {
+                shader: shader_of(kind),
+                vs: "vs_mesh",
+                fs: "fs_cutout",
+                groups: vec![&l.view, &l.draw, l.material(kind)],
+                depth_write: true,
                 bias: FILL_BIAS,
                 ..base
             },

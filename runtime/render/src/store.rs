@@ -77,6 +77,10 @@ pub struct GpuMaterial {
     pub group: wgpu::BindGroup,
     /// What a water material reflects.
     pub reflection: Option<Reflection>,
+    /// A cutout: an albedo texture of the material has alpha below 1 somewhere (see
+    /// [`crate::texture::has_alpha`]), so its mesh has holes where that alpha is low. Drawn
+    /// after the opaque meshes, outside the depth pre-pass.
+    pub cutout: bool,
 }
 
 /// Textures bound where a material has none of its own.
@@ -426,6 +430,14 @@ impl Store {
         slot.textures.get(&usage).map(|t| &t.view)
     }
 
+    /// Whether `s`'s albedo texture has transparent texels.
+    fn has_holes(&self, s: &SurfaceDesc) -> bool {
+        s.albedo
+            .and_then(|id| self.slots.get(id.0 as usize))
+            .and_then(|slot| slot.textures.get(&Usage::Colour))
+            .is_some_and(|t| t.has_alpha)
+    }
+
     fn build_material(
         &self,
         device: &wgpu::Device,
@@ -446,6 +458,13 @@ impl Store {
                 0.0,
                 0.0,
             ],
+        };
+        let cutout = match desc {
+            MaterialDesc::Triplanar(s) => self.has_holes(s),
+            MaterialDesc::Cave(c) => [&c.ceiling, &c.floor, &c.wall]
+                .iter()
+                .any(|s| self.has_holes(s)),
+            MaterialDesc::Terrain(_) | MaterialDesc::Water(_) => false,
         };
         let (kind, bytes, views, layout, reflection): (_, Vec<u8>, Vec<&wgpu::TextureView>, _, _) =
             match desc {
@@ -576,6 +595,7 @@ impl Store {
             kind,
             group,
             reflection,
+            cutout,
         }
     }
 }

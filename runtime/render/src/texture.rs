@@ -48,6 +48,9 @@ pub struct GpuTexture {
     pub size: [u32; 3],
     pub format: wgpu::TextureFormat,
     pub dimension: wgpu::TextureViewDimension,
+    /// Some texel of level 0 is less than fully opaque (see [`has_alpha`]): a colour texture
+    /// with holes, which makes a material that reads it a cutout.
+    pub has_alpha: bool,
 }
 
 /// What shrinking a texture to the device's limits did, for a message.
@@ -208,6 +211,13 @@ pub fn mip_chain(level0: Texels, srgb: bool) -> Vec<Texels> {
     levels
 }
 
+/// Whether `t` has a texel whose alpha is below 1 once encoded (four channels, alpha last, under
+/// 255 in 8 bits): a grey + alpha or RGBA colour field with any transparency in it. Grey and RGB
+/// fields are opaque (their alpha is filled in as 1).
+pub fn has_alpha(t: &Texels) -> bool {
+    t.channels == 4 && t.data.chunks_exact(4).any(|px| unorm8(px[3]) < 255)
+}
+
 /// The GPU format of a usage with `channels` texel values.
 pub fn format(usage: Usage, channels: usize) -> wgpu::TextureFormat {
     match usage {
@@ -295,6 +305,7 @@ pub fn upload(
         vec![t]
     };
     let to = levels[0].size;
+    let alpha = has_alpha(&levels[0]);
     let format = format(usage, levels[0].channels);
     let texture = create(device, label, to, levels.len() as u32, format, dimension);
     for (level, texels) in levels.iter().enumerate() {
@@ -312,16 +323,21 @@ pub fn upload(
             size: to,
             format,
             dimension,
+            has_alpha: alpha,
         },
         shrunk,
     )
 }
 
 /// Writes `field` into `existing` if it has the same size after conversion (a texture update);
-/// `false` if it does not, and the texture must be made anew.
+/// `false` if it does not, and the texture must be made anew. A change of [`has_alpha`] counts as
+/// not fitting too: the materials reading the texture change between opaque and cutout.
 pub fn rewrite(queue: &wgpu::Queue, existing: &GpuTexture, field: &Field, usage: Usage) -> bool {
     let t = texels(field, usage);
-    if t.size != existing.size || format(usage, t.channels) != existing.format {
+    if t.size != existing.size
+        || format(usage, t.channels) != existing.format
+        || has_alpha(&t) != existing.has_alpha
+    {
         return false;
     }
     let levels = if existing.dimension == wgpu::TextureViewDimension::D2 {
@@ -439,6 +455,7 @@ pub fn solid(
         size: t.size,
         format,
         dimension,
+        has_alpha: has_alpha(&t),
     }
 }
 
@@ -446,6 +463,29 @@ pub fn solid(
 mod tests {
     use super::*;
     use grotto_runtime::Shape;
+
+    /// Grey and RGB colour fields are opaque; grey + alpha and RGBA ones are cutouts as soon as one
+    /// texel's alpha encodes below 255, and not while every alpha rounds to 255.
+    #[test]
+    fn colour_textures_with_transparent_texels_have_alpha() {
+        let field = |channels: u8, data: Vec<f32>| {
+            let n = data.len() as u32 / u32::from(channels);
+            Field::from_vec(Shape::d2(n, 1, channels), data).unwrap()
+        };
+        let alpha = |f: &Field| has_alpha(&texels(f, Usage::Colour));
+        assert!(!alpha(&field(1, vec![0.0, 0.5])));
+        assert!(!alpha(&field(3, vec![0.0, 0.0, 0.0, 1.0, 1.0, 1.0])));
+        assert!(!alpha(&field(2, vec![0.3, 1.0, 0.7, 0.999])));
+        assert!(alpha(&field(2, vec![0.3, 1.0, 0.7, 0.99])));
+        assert!(alpha(&field(
+            4,
+            vec![1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0]
+        )));
+        // Data and normal maps are never cut.
+        let two = field(2, vec![0.3, 0.0]);
+        assert!(!has_alpha(&texels(&two, Usage::Normal)));
+        assert!(!has_alpha(&texels(&two, Usage::Data)));
+    }
 
     #[test]
     fn channels_map_by_usage() {

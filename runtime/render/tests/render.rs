@@ -656,3 +656,154 @@ fn the_same_frame_gives_the_same_bytes() {
     assert_eq!(one, again);
     let _ = srgb_to_linear;
 }
+
+/// An 8 × 8 grey + alpha texture: white, opaque in texel columns 0–1 and 4–5, transparent in
+/// 2–3 and 6–7 (vertical stripes, each a quarter of the texture wide).
+fn striped_alpha() -> Value {
+    let data = (0..64)
+        .flat_map(|i| [1.0, if (i % 8 / 2) % 2 == 0 { 1.0 } else { 0.0 }])
+        .collect();
+    Value::Field(Field::from_vec(Shape::d2(8, 8, 2), data).unwrap())
+}
+
+/// The pixel where world point `p` lands in a `w × w` target seen by `camera`.
+fn pixel_of(camera: &CameraDesc, p: [f32; 3], w: u32) -> (u32, u32) {
+    let proj = Mat4::from_cols_array(&camera.projection(1.0));
+    let clip = proj * Mat4::from_cols_array(&camera.view_matrix) * Vec3::from(p).extend(1.0);
+    let ndc = clip.truncate() / clip.w;
+    let n = w as f32;
+    (
+        ((ndc.x + 1.0) * 0.5 * n) as u32,
+        ((1.0 - ndc.y) * 0.5 * n) as u32,
+    )
+}
+
+/// A mesh whose albedo has transparent texels is a cutout: through its holes the red wall behind
+/// it shows (it is left out of the depth pre-pass, and its holes write no depth), on its opaque
+/// stripes its own white; a particle between it and the wall shows through the holes and is
+/// hidden by the stripes, one in front of it is drawn over it.
+#[test]
+fn cutout_meshes_show_what_is_behind_their_holes() {
+    // The texture repeats every 2 units (scale ½) and is projected along z: at world x the
+    // stripe is that of u = fract(x / 2): opaque for u in [0, ¼) and [½, ¾).
+    let cutout = MaterialDesc::Triplanar(SurfaceDesc {
+        albedo: Some(ResourceId(2)),
+        normal: None,
+        colour: [1.0; 4],
+        scale: 0.5,
+        bump: 0.0,
+        specular: 0.0,
+        sharpness: 4.0,
+    });
+    let mut tables = Tables {
+        resources: vec![
+            Arc::new(Value::Mesh(square([0.0, 0.0, -6.0], 5.0, false))),
+            Arc::new(Value::Mesh(square([0.0, 0.0, -3.0], 1.6, false))),
+            Arc::new(striped_alpha()),
+        ],
+        materials: vec![plain([0.8, 0.02, 0.02, 1.0]), cutout],
+        font: None,
+    };
+    let mut f = frame(view([0.0, 0.0, 0.0], [0.0, 0.0, -1.0]));
+    // The cutout first, so a wrong depth pre-pass would hide the wall behind its holes.
+    f.objects.push(object(1, 1));
+    f.objects.push(object(0, 0));
+    let mut r = renderer();
+    let size = [128, 128];
+    let img = render(&mut r, &mut tables, &f, None, size);
+    let mut wall_only = f.clone();
+    wall_only.objects.remove(0);
+    let wall = render(&mut r, &mut tables, &wall_only, None, size);
+    let camera = f.camera;
+    let at = |img: &image::RgbaImage, x: f32| {
+        let (px_x, px_y) = pixel_of(&camera, [x, 0.0, -3.0], size[0]);
+        px(img, px_x, px_y)
+    };
+    // Stripe centres: opaque at u = ⅛ and ⅝, holes at u = ⅜ and ⅞.
+    for x in [0.25, 1.25, -0.75] {
+        let c = at(&img, x);
+        assert!(
+            c.iter().all(|&v| v > 150),
+            "opaque stripe at x = {x}: {c:?}"
+        );
+    }
+    for x in [0.75, -0.25, -1.25] {
+        let (c, behind) = (at(&img, x), at(&wall, x));
+        assert!(
+            close(c, behind, 2) && c[0] > 150 && c[1] < 60,
+            "hole at x = {x}: {c:?}, the wall alone {behind:?}"
+        );
+    }
+    // Beside the mesh: the wall.
+    assert!(close(at(&img, 1.7), at(&wall, 1.7), 2));
+
+    // A large green particle at z = −4.5 centred behind the opaque stripe at x = ¼ (on the
+    // eye's ray through it); a small yellow one in front of that stripe.
+    f.particles = vec![
+        particle([0.375, 0.0, -4.5], [0.0, 1.0, 0.0, 1.0]),
+        particle([0.25, 0.5, -2.0], [1.0, 1.0, 0.0, 1.0]),
+    ];
+    f.particles[0].size = 3.0;
+    f.particles[1].size = 0.3;
+    f.batches.push(ParticleBatch {
+        texture: None,
+        facing: Facing::Camera,
+        blend: Blend::Alpha,
+        first: 0,
+        count: 2,
+    });
+    let with = render(&mut r, &mut tables, &f, None, size);
+    let (sx, sy) = pixel_of(&camera, [0.25, 0.0, -3.0], size[0]);
+    assert!(
+        close(px(&with, sx, sy), px(&img, sx, sy), 2),
+        "the particle shows through the opaque stripe: {:?} over {:?}",
+        px(&with, sx, sy),
+        px(&img, sx, sy)
+    );
+    for x in [0.75, -0.25] {
+        let (c, before) = (at(&with, x), at(&img, x));
+        assert!(
+            c[1] > before[1] + 60,
+            "the particle is not seen through the hole at x = {x}: {c:?}, before {before:?}"
+        );
+    }
+    let (yx, yy) = pixel_of(&camera, [0.25, 0.5, -2.0], size[0]);
+    let y = px(&with, yx, yy);
+    assert!(y[0] > 200 && y[1] > 200 && y[2] < 80, "in front: {y:?}");
+
+    // Multisampled, the holes are the same: the first round(alpha·n) samples are kept.
+    let g = gpu();
+    let target = grotto_render::Target::new(&g.device, size, FORMAT, 4, None);
+    let mut encoder = g.device.create_command_encoder(&Default::default());
+    r.draw(&mut encoder, &target.views(), &mut tables, &wall_only, None);
+    g.queue.submit([encoder.finish()]);
+    let wall4 = image::RgbaImage::from_raw(
+        size[0],
+        size[1],
+        target.read_rgba8(&g.device, &g.queue).unwrap(),
+    )
+    .unwrap();
+    f.particles.clear();
+    f.batches.clear();
+    let mut encoder = g.device.create_command_encoder(&Default::default());
+    r.draw(&mut encoder, &target.views(), &mut tables, &f, None);
+    g.queue.submit([encoder.finish()]);
+    let msaa = image::RgbaImage::from_raw(
+        size[0],
+        size[1],
+        target.read_rgba8(&g.device, &g.queue).unwrap(),
+    )
+    .unwrap();
+    for x in [0.75, -0.25] {
+        assert!(
+            close(at(&msaa, x), at(&wall4, x), 3),
+            "MSAA hole at x = {x}"
+        );
+    }
+    for x in [0.25, 1.25] {
+        assert!(
+            at(&msaa, x).iter().all(|&v| v > 150),
+            "MSAA stripe at x = {x}"
+        );
+    }
+}

@@ -76,6 +76,8 @@ struct Item {
     kind: MaterialKind,
     draw: u32,
     env: Env,
+    /// The material is a cutout: drawn after the opaque meshes, outside the depth pre-pass.
+    cutout: bool,
 }
 
 #[derive(Clone, Copy, Debug)]

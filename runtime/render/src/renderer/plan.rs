@@ -13,6 +13,7 @@ impl Renderer {
         eye: [f32; 3],
         mirrored: bool,
         size: [u32; 2],
+        samples: u32,
     ) -> u32 {
         let view_proj = proj * view;
         let l = &frame.light;
@@ -37,7 +38,7 @@ impl Renderer {
                 size[0] as f32,
                 size[1] as f32,
                 frame.fade.clamp(0.0, 1.0),
-                0.0,
+                samples.max(1) as f32,
             ],
         };
         self.views.push(&u, slot_size::<ViewUniform>())
@@ -53,7 +54,7 @@ impl Renderer {
             let Some(material) = self.store.material(o.material.0) else {
                 continue;
             };
-            let kind = material.kind;
+            let (kind, cutout) = (material.kind, material.cutout);
             if (capture && kind == MaterialKind::Water) || self.store.mesh(o.mesh).is_none() {
                 continue;
             }
@@ -83,6 +84,7 @@ impl Renderer {
                 kind,
                 draw,
                 env,
+                cutout,
             };
             if capture {
                 self.plan.capture_items.push(item);
@@ -98,7 +100,7 @@ impl Renderer {
             let Some(material) = self.store.material(m.material.0) else {
                 continue;
             };
-            let kind = material.kind;
+            let (kind, cutout) = (material.kind, material.cutout);
             let Some(gpu) = self.store.mesh(m.topology) else {
                 continue;
             };
@@ -125,6 +127,7 @@ impl Renderer {
                 kind,
                 draw,
                 env: Env::Sky(frame.sky),
+                cutout,
             });
         }
     }
@@ -247,7 +250,7 @@ impl Renderer {
             let mut faces = [0u32; 6];
             for (face, slot) in faces.iter_mut().enumerate() {
                 let (view, proj) = capture_face(face, c.centre, near, far);
-                *slot = self.push_view(src, view, proj, c.centre, true, [CAPTURE_SIZE; 2]);
+                *slot = self.push_view(src, view, proj, c.centre, true, [CAPTURE_SIZE; 2], 1);
             }
             self.plan_items(src, true);
             self.plan.capture = Some((c.key, faces, src.sky));
@@ -259,7 +262,8 @@ impl Renderer {
         let aspect = size[0] as f32 / size[1] as f32;
         let view = Mat4::from_cols_array(&frame.camera.view_matrix);
         let proj = Mat4::from_cols_array(&frame.camera.projection(aspect));
-        self.plan.view = self.push_view(frame, view, proj, frame.camera.view.position, false, size);
+        let (eye, samples) = (frame.camera.view.position, target.samples);
+        self.plan.view = self.push_view(frame, view, proj, eye, false, size, samples);
         self.plan.sky = frame.sky;
         self.plan_items(frame, false);
         self.plan_particles(frame);

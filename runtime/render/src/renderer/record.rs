@@ -86,20 +86,33 @@ impl Renderer {
             &self.plan.items
         };
         pass.set_bind_group(0, &self.view_group, &[scene.view]);
+        let opaque = |i: &&Item| i.kind != MaterialKind::Water && !i.cutout;
         // Depth pre-pass.
         pass.set_pipeline(
             self.pipelines
                 .get(&self.device, Self::key(scene, Pass::Depth)),
         );
-        for item in items.iter().filter(|i| i.kind != MaterialKind::Water) {
+        for item in items.iter().filter(opaque) {
             self.bind_mesh(pass, item);
         }
         // Shading, each material's pipeline once per run of equal kinds.
-        for item in items.iter().filter(|i| i.kind != MaterialKind::Water) {
+        for item in items.iter().filter(opaque) {
             let Some(material) = self.store.material(item.material) else {
                 continue;
             };
             let key = Self::key(scene, Pass::Material(item.kind));
+            pass.set_pipeline(self.pipelines.get(&self.device, key));
+            pass.set_bind_group(2, &material.group, &[]);
+            self.bind_mesh(pass, item);
+        }
+        // Cutouts, with depth writes: a hole's samples are left out by the shader's sample mask,
+        // so they keep the depth and colour of what is behind, and the sky, water and particles
+        // drawn later are tested against the threads alone.
+        for item in items.iter().filter(|i| i.cutout) {
+            let Some(material) = self.store.material(item.material) else {
+                continue;
+            };
+            let key = Self::key(scene, Pass::Cutout(item.kind));
             pass.set_pipeline(self.pipelines.get(&self.device, key));
             pass.set_bind_group(2, &material.group, &[]);
             self.bind_mesh(pass, item);

@@ -29,15 +29,21 @@ struct Cave {
 @group(2) @binding(8) var caustics_tex: texture_3d<f32>;
 @group(2) @binding(9) var moisture_tex: texture_3d<f32>;
 
-@fragment
-fn fs_main(in: MeshOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
-    let n0 = facing_normal(in.normal, front);
-    // Floor where the normal points up past `flat`, ceiling where it points down past it, walls
-    // between; the blend is 0.2 wide around the threshold.
+// The ceiling, floor and wall weights of a surface facing `n0`: floor where the normal points up
+// past `flat`, ceiling where it points down past it, walls between; the blend is 0.2 wide around
+// the threshold.
+fn part_weights(n0: vec3<f32>) -> vec3<f32> {
     let flat_y = cave.layers.w;
     let floor_w = smoothstep(flat_y - 0.1, flat_y + 0.1, n0.y);
     let ceiling_w = smoothstep(flat_y - 0.1, flat_y + 0.1, -n0.y);
-    let wall_w = max(1.0 - floor_w - ceiling_w, 0.0);
+    return vec3<f32>(ceiling_w, floor_w, max(1.0 - floor_w - ceiling_w, 0.0));
+}
+
+fn shade(in: MeshOut, n0: vec3<f32>) -> vec4<f32> {
+    let parts = part_weights(n0);
+    let ceiling_w = parts.x;
+    let floor_w = parts.y;
+    let wall_w = parts.z;
 
     let wc = triplanar_weights(n0, cave.ceiling.params.w);
     let wf = triplanar_weights(n0, cave.floor.params.w);
@@ -66,4 +72,27 @@ fn fs_main(in: MeshOut, @builtin(front_facing) front: bool) -> @location(0) vec4
         vec3<f32>(in.world.xz * cave.caustics.y, draw.phase.x)).r;
     colour = colour + albedo * view.sun_colour.rgb * c * cave.caustics.x * cave.caustics.z;
     return vec4<f32>(fogged(colour, in.world), 1.0);
+}
+
+@fragment
+fn fs_main(in: MeshOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    return shade(in, facing_normal(in.normal, front));
+}
+
+// A cave whose surfaces' albedo has transparent texels (a cutout): their opacity, blended like
+// their colours, is the fragment's sample mask.
+@fragment
+fn fs_cutout(in: MeshOut, @builtin(front_facing) front: bool) -> CutoutOut {
+    let n0 = facing_normal(in.normal, front);
+    let parts = part_weights(n0);
+    let alpha = parts.x * surface_alpha(cave.ceiling, ceiling_albedo, in.world,
+            triplanar_weights(n0, cave.ceiling.params.w))
+        + parts.y * surface_alpha(cave.floor, floor_albedo, in.world,
+            triplanar_weights(n0, cave.floor.params.w))
+        + parts.z * surface_alpha(cave.wall, wall_albedo, in.world,
+            triplanar_weights(n0, cave.wall.params.w));
+    var out: CutoutOut;
+    out.colour = shade(in, n0);
+    out.mask = coverage(alpha);
+    return out;
 }

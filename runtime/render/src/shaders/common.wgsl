@@ -21,7 +21,7 @@ struct View {
     fog: vec4<f32>,
     // rgb: behind everything without a sky; w: 1 with a sky cube.
     background: vec4<f32>,
-    // x, y: target size in pixels; z: fade opacity.
+    // x, y: target size in pixels; z: fade opacity; w: samples per pixel (MSAA, 1 without).
     screen: vec4<f32>,
 };
 
@@ -83,6 +83,16 @@ fn lit(albedo: vec3<f32>, n: vec3<f32>, world: vec3<f32>, specular: f32) -> vec3
     let highlight = specular * pow(max(dot(n, h), 0.0), 32.0) * step(0.0, dot(n, l));
     return albedo * (view.ambient.rgb + view.sun_colour.rgb * diffuse)
         + view.sun_colour.rgb * highlight;
+}
+
+// The samples of a pixel that a cutout covers at opacity `alpha`: none below ½ without MSAA,
+// else the first round(alpha·n) of its n samples (a fixed pattern, so the depth and colour of one
+// draw always agree and the resolve turns thin, mip-averaged threads into partial coverage). As a
+// fragment's `sample_mask` output it drops the holes without a branch or `discard`.
+fn coverage(alpha: f32) -> u32 {
+    let n = clamp(view.screen.w, 1.0, 16.0);
+    let k = u32(clamp(floor(alpha * n + 0.5), 0.0, n));
+    return (1u << k) - 1u;
 }
 
 // The interpolated normal turned toward the viewer's side of the triangle (two-sided surfaces:

@@ -13,6 +13,12 @@ struct MeshOut {
     @location(2) normal: vec3<f32>,
 };
 
+// What a cutout's fragment writes: its colour, and the samples it covers (`coverage`).
+struct CutoutOut {
+    @location(0) colour: vec4<f32>,
+    @builtin(sample_mask) mask: u32,
+};
+
 fn world_of(position: vec3<f32>) -> vec4<f32> {
     return draw.model * vec4<f32>(position, 1.0);
 }

@@ -27,6 +27,16 @@ fn surface_albedo(s: Surface, tex: texture_2d<f32>, p: vec3<f32>, w: vec3<f32>) 
     return s.colour.rgb * mix(vec3<f32>(1.0), texture, s.flags.x);
 }
 
+// The albedo texture's opacity, blended like the albedo (1 without a texture): what a cutout
+// keeps (`coverage`).
+fn surface_alpha(s: Surface, tex: texture_2d<f32>, p: vec3<f32>, w: vec3<f32>) -> f32 {
+    let q = p * s.params.x;
+    let ax = textureSample(tex, repeat_sampler, q.zy).a;
+    let ay = textureSample(tex, repeat_sampler, q.xz).a;
+    let az = textureSample(tex, repeat_sampler, q.xy).a;
+    return mix(1.0, w.x * ax + w.y * ay + w.z * az, s.flags.x);
+}
+
 // The normal bent by the normal map in each projection ("whiteout" blending of the three
 // tangent-space normals with the surface normal), `n` unit and facing the viewer.
 fn surface_normal(s: Surface, tex: texture_2d<f32>, p: vec3<f32>, n: vec3<f32>, w: vec3<f32>) -> vec3<f32> {
