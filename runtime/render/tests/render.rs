@@ -807,3 +807,106 @@ fn cutout_meshes_show_what_is_behind_their_holes() {
         );
     }
 }
+
+/// S2 method 1 with a sea around an island: a 40 × 40 water plane at y = 0 with a red
+/// flat-topped island 5 high at its centre, the camera out at sea looking down. The runtime
+/// captures the scene over the water nearest the camera's start, not at the water's centre
+/// (which is inside the island): the reflection right under the camera is the sky's colour along
+/// the reflected ray, not the island's inside.
+#[test]
+fn water_around_an_island_reflects_the_sky_under_the_camera() {
+    let mut e = Encoder::new();
+    // The sea: a flat 32² grid, 40 units wide, centred on the origin.
+    e.size(2, [32, 32, 1]);
+    op_with(
+        &mut e,
+        "constant",
+        0,
+        &[("colour", P::Rgba([0.0, 0.0, 0.0, 1.0]))],
+    );
+    op_with(&mut e, "terrain", 0, &[("scale", P::Num(0.0))]);
+    op_with(
+        &mut e,
+        "water_material",
+        0,
+        &[
+            ("reflectivity", P::Num(1.0)),
+            ("ripple_strength", P::Num(0.0)),
+            ("capture_height", P::Num(1.0)),
+        ],
+    );
+    op_with(
+        &mut e,
+        "object",
+        0,
+        &[
+            ("scale", P::Num(40.0)),
+            ("x", P::Num(-20.0)),
+            ("z", P::Num(-20.0)),
+        ],
+    );
+    // The island: a disc of radius 0.3 of 20 units raised to 6 (its foot 1 under the water).
+    e.size(2, [32, 32, 1]);
+    op_with(&mut e, "constant", 0, &[("colour", P::Rgba([1.0; 4]))]);
+    op_with(
+        &mut e,
+        "falloff",
+        0,
+        &[("inner", P::Num(0.3)), ("outer", P::Num(0.32))],
+    );
+    op_with(&mut e, "threshold", 0, &[("level", P::Num(0.5))]);
+    op_with(&mut e, "terrain", 0, &[("scale", P::Num(0.3))]);
+    op_with(
+        &mut e,
+        "surface",
+        0,
+        &[("colour", P::Rgba([0.9, 0.05, 0.05, 1.0]))],
+    );
+    op_with(
+        &mut e,
+        "object",
+        0,
+        &[
+            ("scale", P::Num(20.0)),
+            ("x", P::Num(-10.0)),
+            ("y", P::Num(-1.0)),
+            ("z", P::Num(-10.0)),
+        ],
+    );
+    op_with(&mut e, "group", 0b11, &[]);
+    let keys = [[0.0, 14.0, 3.0, 0.0, 0.0, -1.0, -1.0, 0.0, 1.0, 0.0, 60.0]];
+    op_with(&mut e, "camera_path", 0, &[("keys", P::Keys(&keys))]);
+    e.size(2, [32, 32, 1]);
+    e.op_defaults(op("sky"), 0).unwrap();
+    op_with(&mut e, "scene", 0b11, &[("duration", P::Num(10.0))]);
+    op_with(&mut e, "timeline", 0, &[]);
+    e.output();
+    let mut intro = intro(&e.finish());
+    let frame = intro.frame(2.0);
+    let capture = frame.capture.expect("the water captures the scene");
+    // Over the water under the camera, 1 above the surface, outside the island.
+    assert_eq!(capture.centre, [14.0, 1.0, 0.0]);
+    let sky = intro
+        .resource(frame.sky.unwrap())
+        .and_then(Value::field)
+        .unwrap()
+        .clone();
+    let mut r = renderer();
+    let size = [64, 64];
+    let img = render(&mut r, &mut intro, &frame, None, size);
+    // The bottom rows look steeply down at the water just ahead of the camera.
+    for (x, y) in [(32, 60), (16, 56), (48, 56)] {
+        let d = ray(&frame, x, y, size);
+        let reflected = Vec3::new(d.x, -d.y, d.z);
+        let expected = sky_texel(&sky, reflected);
+        let got = px(&img, x, y);
+        assert!(
+            close(got, expected, 12),
+            "water at ({x}, {y}): {got:?}, the sky along the reflection {expected:?}"
+        );
+        assert!(
+            u32::from(got[2]) > u32::from(got[0]),
+            "red (the island) in the reflection at ({x}, {y}): {got:?}"
+        );
+    }
+}

@@ -11,7 +11,7 @@ use super::frame::{
     CameraDesc, Capture, CaveDesc, DrawObject, Frame, MaterialDesc, MaterialId, Reflection,
     ResourceId, SurfaceDesc, TerrainDesc, TextureUpdate, WaterDesc,
 };
-use super::math::{self, Mat4};
+use super::math::{self, Mat4, Vec3};
 use super::parts::{
     Caption, Fog, Item, Light, Material, Placement, SceneDef, Shared, Surface, Timeline,
 };
@@ -466,6 +466,9 @@ fn scene_rt(tables: &mut Tables, def: &SceneDef, index: u32, start: f32) -> Scen
     let mut objects = Vec::new();
     let mut capture = None;
     let mut world = World::new(index, def.duration);
+    let camera = def.camera().cloned().unwrap_or(Camera::Path(Vec::new()));
+    // Where the camera starts: the water's capture is made near it (see `capture_centre`).
+    let eye = def.camera().map(|c| c.at(0.0).position);
     if let Some(items) = def.objects.as_deref().and_then(Value::objects) {
         for item in &items.items {
             let p = match item {
@@ -515,7 +518,7 @@ fn scene_rt(tables: &mut Tables, def: &SceneDef, index: u32, start: f32) -> Scen
                 let model = math::mul(&p.parent, &p.placement.matrix(0.0));
                 capture = Some(Capture {
                     key: index,
-                    centre: capture_centre(p.mesh.mesh(), &model, height),
+                    centre: capture_centre(p.mesh.mesh(), &model, height, eye),
                 });
             }
             objects.push(ObjectRt {
@@ -527,7 +530,6 @@ fn scene_rt(tables: &mut Tables, def: &SceneDef, index: u32, start: f32) -> Scen
             });
         }
     }
-    let camera = def.camera().cloned().unwrap_or(Camera::Path(Vec::new()));
     SceneRt {
         start,
         duration: def.duration,
@@ -544,8 +546,20 @@ fn scene_rt(tables: &mut Tables, def: &SceneDef, index: u32, start: f32) -> Scen
     }
 }
 
-/// The centre of the mesh's world bounding box, raised to `height` above its top.
-fn capture_centre(mesh: Option<&crate::field::Mesh>, model: &Mat4, height: f32) -> [f32; 3] {
+/// Where water reflecting the scene captures it (S2 method 1): `height` above the top of the
+/// water mesh's world bounding box, over the point of the water nearest the camera's position at
+/// the scene's start (`eye`, its x and z clamped into the box), or over the box's centre without
+/// a camera. Near the camera, because that is where the viewer sees the reflection: the box's
+/// centre can be far out at sea, or inside an island that the sea surrounds, and then every
+/// reflection is the island's hills (or its inside). At the scene's start, because the capture
+/// is made once per scene (the thesis's static reflection cube) and must not depend on which
+/// frame is drawn first.
+fn capture_centre(
+    mesh: Option<&crate::field::Mesh>,
+    model: &Mat4,
+    height: f32,
+    eye: Option<Vec3>,
+) -> [f32; 3] {
     let mut lo = [f32::INFINITY; 3];
     let mut hi = [f32::NEG_INFINITY; 3];
     for p in mesh.map(|m| &m.positions[..]).unwrap_or(&[]) {
@@ -559,5 +573,43 @@ fn capture_centre(mesh: Option<&crate::field::Mesh>, model: &Mat4, height: f32) 
         let o = math::transform_point(model, [0.0; 3]);
         return [o[0], o[1] + height, o[2]];
     }
-    [0.5 * (lo[0] + hi[0]), hi[1] + height, 0.5 * (lo[2] + hi[2])]
+    let (x, z) = match eye {
+        Some(e) if e[0].is_finite() && e[2].is_finite() => {
+            (e[0].clamp(lo[0], hi[0]), e[2].clamp(lo[2], hi[2]))
+        }
+        _ => (0.5 * (lo[0] + hi[0]), 0.5 * (lo[2] + hi[2])),
+    };
+    [x, hi[1] + height, z]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The capture is `height` above the water, over the water nearest the camera's start: right
+    /// under the camera when it starts over the water, at the water's edge when it starts beyond
+    /// it, at the box's centre without a camera.
+    #[test]
+    fn the_capture_is_over_the_water_nearest_the_camera() {
+        let sea = crate::field::Mesh {
+            positions: alloc::vec![
+                [-10.0, 0.0, -10.0],
+                [10.0, 0.0, -10.0],
+                [10.0, 0.0, 10.0],
+                [-10.0, 0.0, 10.0]
+            ],
+            normals: alloc::vec![[0.0, 1.0, 0.0]; 4],
+            uvs: Vec::new(),
+            indices: alloc::vec![0, 1, 2, 0, 2, 3],
+        };
+        // Raised by 1 and moved by +5 in x.
+        let mut model = math::IDENTITY;
+        model[13] = 1.0;
+        model[12] = 5.0;
+        let at = |eye| capture_centre(Some(&sea), &model, 2.0, eye);
+        assert_eq!(at(Some([3.0, 7.0, 4.0])), [3.0, 3.0, 4.0]);
+        assert_eq!(at(Some([30.0, 7.0, -40.0])), [15.0, 3.0, -10.0]);
+        assert_eq!(at(None), [5.0, 3.0, 0.0]);
+        assert_eq!(at(Some([f32::NAN, 0.0, 1.0])), [5.0, 3.0, 0.0]);
+    }
 }
