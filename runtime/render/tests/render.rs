@@ -910,3 +910,63 @@ fn water_around_an_island_reflects_the_sky_under_the_camera() {
         );
     }
 }
+
+/// S1 cave caustics at full strength are bright lines, not a tint: where the pattern is 1 a floor
+/// is several times brighter than without caustics, and a vertical wall (which the pattern,
+/// projected along y, would only streak) is left as it is.
+#[test]
+fn full_caustics_light_floors_several_times_and_leave_walls() {
+    let grey = SurfaceDesc {
+        albedo: None,
+        normal: None,
+        colour: [0.1, 0.1, 0.1, 1.0],
+        scale: 1.0,
+        bump: 0.0,
+        specular: 0.0,
+        sharpness: 4.0,
+    };
+    let cave = |caustics| {
+        MaterialDesc::Cave(grotto_runtime::scene::CaveDesc {
+            ceiling: grey,
+            floor: grey,
+            wall: grey,
+            layers: None,
+            layers_strength: 0.0,
+            layers_scale: 1.0,
+            caustics,
+            caustics_strength: 1.0,
+            caustics_scale: 1.0,
+            moisture: None,
+            moisture_strength: 0.0,
+            flat: 0.6,
+        })
+    };
+    let ones = Field::from_vec(Shape::new(3, [4, 4, 4], 1), vec![1.0; 64]).unwrap();
+    let mut r = renderer();
+    let mut mean = |mesh: Mesh, caustics| {
+        let mut tables = Tables {
+            resources: vec![
+                Arc::new(Value::Mesh(mesh)),
+                Arc::new(Value::Field(ones.clone())),
+            ],
+            materials: vec![cave(caustics)],
+            font: None,
+        };
+        let mut f = frame(view([0.0, 0.0, 0.0], [0.0, -0.5, -1.0]));
+        f.objects.push(object(0, 0));
+        let img = render(&mut r, &mut tables, &f, None, [48, 48]);
+        let lit: Vec<f32> = img
+            .pixels()
+            .filter(|p| p.0[..3] != [0, 0, 0])
+            .map(|p| luminance([p.0[0], p.0[1], p.0[2]]))
+            .collect();
+        assert!(lit.len() > 200, "{} pixels drawn", lit.len());
+        lit.iter().sum::<f32>() / lit.len() as f32
+    };
+    let floor = || square([0.0, -1.5, -4.0], 3.0, true);
+    let wall = || square([0.0, -1.0, -5.0], 3.0, false);
+    let (plain, lit) = (mean(floor(), None), mean(floor(), Some(ResourceId(1))));
+    assert!(lit > 3.0 * plain, "floor {plain} → {lit} with caustics");
+    let (plain, lit) = (mean(wall(), None), mean(wall(), Some(ResourceId(1))));
+    assert!((lit - plain).abs() < 0.01 * plain, "wall {plain} → {lit}");
+}

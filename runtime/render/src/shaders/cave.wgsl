@@ -18,6 +18,9 @@ struct Cave {
     moisture: vec4<f32>,
 };
 
+// How much brighter than the sun's own light a caustic line is at full strength.
+const CAUSTICS_GAIN: f32 = 6.0;
+
 @group(2) @binding(0) var<uniform> cave: Cave;
 @group(2) @binding(1) var ceiling_albedo: texture_2d<f32>;
 @group(2) @binding(2) var ceiling_normal: texture_2d<f32>;
@@ -67,10 +70,18 @@ fn shade(in: MeshOut, n0: vec3<f32>) -> vec4<f32> {
     albedo = albedo * (1.0 - 0.5 * clamp(wet, 0.0, 1.0));
 
     var colour = lit(albedo, n, in.world, specular + 2.0 * wet);
-    // Caustics: light from the water, projected along y and moving through the third axis.
+    // Caustics: sunlight focused by the water's surface into bright lines, projected along y and
+    // moving through the third axis. Focused light is several times what falls on the water, so
+    // at full strength a line's core is CAUSTICS_GAIN times the sun's light (not shaded by the sun's
+    // angle: it comes through the water); it lands on rock facing up (the floor around and under
+    // the water), fading out toward steep walls (where the projection along y would streak).
     let c = textureSample(caustics_tex, repeat_sampler,
         vec3<f32>(in.world.xz * cave.caustics.y, draw.phase.x)).r;
-    colour = colour + albedo * view.sun_colour.rgb * c * cave.caustics.x * cave.caustics.z;
+    let receives = smoothstep(0.0, 0.7, n0.y);
+    // Cubed, so the texture's soft bands become thin lines with bright cores.
+    let line = clamp(c, 0.0, 1.0);
+    let focused = CAUSTICS_GAIN * line * line * line * receives * cave.caustics.x * cave.caustics.z;
+    colour = colour + albedo * view.sun_colour.rgb * focused;
     return vec4<f32>(fogged(colour, in.world), 1.0);
 }
 
