@@ -467,8 +467,6 @@ fn scene_rt(tables: &mut Tables, def: &SceneDef, index: u32, start: f32) -> Scen
     let mut capture = None;
     let mut world = World::new(index, def.duration);
     let camera = def.camera().cloned().unwrap_or(Camera::Path(Vec::new()));
-    // Where the camera starts: the water's capture is made near it (see `capture_centre`).
-    let eye = def.camera().map(|c| c.at(0.0).position);
     if let Some(items) = def.objects.as_deref().and_then(Value::objects) {
         for item in &items.items {
             let p = match item {
@@ -516,9 +514,19 @@ fn scene_rt(tables: &mut Tables, def: &SceneDef, index: u32, start: f32) -> Scen
             };
             if let (Some(height), None) = (captures, capture) {
                 let model = math::mul(&p.parent, &p.placement.matrix(0.0));
+                // Where the camera goes: the capture is made near it (see `capture_centre`).
+                let eyes: Vec<Vec3> = match def.camera() {
+                    Some(c) => (0..=CAPTURE_SAMPLES)
+                        .map(|i| {
+                            c.at(def.duration * i as f32 / CAPTURE_SAMPLES as f32)
+                                .position
+                        })
+                        .collect(),
+                    None => Vec::new(),
+                };
                 capture = Some(Capture {
                     key: index,
-                    centre: capture_centre(p.mesh.mesh(), &model, height, eye),
+                    centre: capture_centre(p.mesh.mesh(), &model, height, &eyes),
                 });
             }
             objects.push(ObjectRt {
@@ -546,19 +554,24 @@ fn scene_rt(tables: &mut Tables, def: &SceneDef, index: u32, start: f32) -> Scen
     }
 }
 
+/// Camera positions sampled over a scene to place its capture: every 1/64 of its duration.
+const CAPTURE_SAMPLES: u32 = 64;
+
 /// Where water reflecting the scene captures it (S2 method 1): `height` above the top of the
-/// water mesh's world bounding box, over the point of the water nearest the camera's position at
-/// the scene's start (`eye`, its x and z clamped into the box), or over the box's centre without
-/// a camera. Near the camera, because that is where the viewer sees the reflection: the box's
-/// centre can be far out at sea, or inside an island that the sea surrounds, and then every
-/// reflection is the island's hills (or its inside). At the scene's start, because the capture
-/// is made once per scene (the thesis's static reflection cube) and must not depend on which
-/// frame is drawn first.
+/// water mesh's world bounding box, over the point of the water nearest the camera where the
+/// camera comes closest to the water. `eyes` are the camera's positions over the scene; the one
+/// nearest the box's top face (the first of equals) is taken, its x and z clamped into the box;
+/// without a camera, the box's centre. Near the camera, because that is where the viewer sees
+/// the reflection, largest where the camera is low over the water: the box's centre can be far
+/// out at sea, or inside an island that the sea surrounds, and then every reflection is the
+/// island's hills (or its inside). One point for the whole scene, because the capture is made
+/// once per scene (the thesis's static reflection cube) and a frame must not depend on which
+/// frames were drawn before it.
 fn capture_centre(
     mesh: Option<&crate::field::Mesh>,
     model: &Mat4,
     height: f32,
-    eye: Option<Vec3>,
+    eyes: &[Vec3],
 ) -> [f32; 3] {
     let mut lo = [f32::INFINITY; 3];
     let mut hi = [f32::NEG_INFINITY; 3];
@@ -573,11 +586,23 @@ fn capture_centre(
         let o = math::transform_point(model, [0.0; 3]);
         return [o[0], o[1] + height, o[2]];
     }
-    let (x, z) = match eye {
-        Some(e) if e[0].is_finite() && e[2].is_finite() => {
-            (e[0].clamp(lo[0], hi[0]), e[2].clamp(lo[2], hi[2]))
+    // Squared distance from `e` to the box's top face.
+    let apart = |e: &Vec3| {
+        let dx = (lo[0] - e[0]).max(e[0] - hi[0]).max(0.0);
+        let dz = (lo[2] - e[2]).max(e[2] - hi[2]).max(0.0);
+        let dy = e[1] - hi[1];
+        dx * dx + dy * dy + dz * dz
+    };
+    let mut nearest: Option<(f32, Vec3)> = None;
+    for e in eyes.iter().filter(|e| e.iter().all(|v| v.is_finite())) {
+        let d = apart(e);
+        if nearest.is_none_or(|(best, _)| d < best) {
+            nearest = Some((d, *e));
         }
-        _ => (0.5 * (lo[0] + hi[0]), 0.5 * (lo[2] + hi[2])),
+    }
+    let (x, z) = match nearest {
+        Some((_, e)) => (e[0].clamp(lo[0], hi[0]), e[2].clamp(lo[2], hi[2])),
+        None => (0.5 * (lo[0] + hi[0]), 0.5 * (lo[2] + hi[2])),
     };
     [x, hi[1] + height, z]
 }
@@ -586,9 +611,9 @@ fn capture_centre(
 mod tests {
     use super::*;
 
-    /// The capture is `height` above the water, over the water nearest the camera's start: right
-    /// under the camera when it starts over the water, at the water's edge when it starts beyond
-    /// it, at the box's centre without a camera.
+    /// The capture is `height` above the water, over the water nearest the camera where the
+    /// camera is nearest the water: right under it when that is over the water, at the water's
+    /// edge when it is beyond it, at the box's centre without a camera.
     #[test]
     fn the_capture_is_over_the_water_nearest_the_camera() {
         let sea = crate::field::Mesh {
@@ -606,10 +631,18 @@ mod tests {
         let mut model = math::IDENTITY;
         model[13] = 1.0;
         model[12] = 5.0;
-        let at = |eye| capture_centre(Some(&sea), &model, 2.0, eye);
-        assert_eq!(at(Some([3.0, 7.0, 4.0])), [3.0, 3.0, 4.0]);
-        assert_eq!(at(Some([30.0, 7.0, -40.0])), [15.0, 3.0, -10.0]);
-        assert_eq!(at(None), [5.0, 3.0, 0.0]);
-        assert_eq!(at(Some([f32::NAN, 0.0, 1.0])), [5.0, 3.0, 0.0]);
+        let at = |eyes: &[Vec3]| capture_centre(Some(&sea), &model, 2.0, eyes);
+        assert_eq!(at(&[[3.0, 7.0, 4.0]]), [3.0, 3.0, 4.0]);
+        assert_eq!(at(&[[30.0, 7.0, -40.0]]), [15.0, 3.0, -10.0]);
+        assert_eq!(at(&[]), [5.0, 3.0, 0.0]);
+        assert_eq!(at(&[[f32::NAN, 0.0, 1.0]]), [5.0, 3.0, 0.0]);
+        // A camera path: high over the water, then low beyond its edge, then low over it.
+        let path = [
+            [0.0, 30.0, 0.0],
+            [40.0, 1.5, 0.0],
+            [-2.0, 2.0, 6.0],
+            [8.0, 2.0, 6.0],
+        ];
+        assert_eq!(at(&path), [-2.0, 3.0, 6.0]);
     }
 }
