@@ -395,12 +395,14 @@ def tunnel(g):
     s_web = 0.305
     p, q = tunnel_curve(s_web), tunnel_curve(s_web + 0.01)
     yaw, pitch = facing([a - b for a, b in zip(q, p)])
-    # Meshes are drawn opaque (alpha is not used), so the threads are bright cell borders on
-    # black, projected on the web's cells.
+    # The threads are cell borders projected on the web's cells, as grey + alpha: the renderer
+    # draws a material whose albedo has transparent texels as a cutout, so the tube shows
+    # between the threads.
     net = g.add("voronoi", {"seed": 6, "count": 40, "mode": 2}, size=[128, 128])
-    threads = g.add("remap", {"in_max": 0.04, "out_min": 1, "out_max": 0}, _in=net)
+    threads = g.add("clamp", {}, _in=g.add("remap", {"in_max": 0.04, "out_min": 1, "out_max": 0},
+                                          _in=net))
     web_material = g.add("surface", {"colour": rgba("d8d8d0"), "scale": 0.6, "specular": 0.3},
-                         albedo=g.add("clamp", {}, _in=threads))
+                         albedo=g.add("compose", {}, r=threads, g=threads))
     web = g.add(
         "cobweb",
         {"spokes": 12, "rings": 6, "radius": 0.06, "tension": 0.1, "gravity": 0.05, "substeps": 2, "x": round(p[0], 4), "y": round(p[1], 4), "z": round(p[2], 4),
@@ -410,8 +412,8 @@ def tunnel(g):
     )
     cave = g.add("transform", {"x": TUNNEL_AT, "y": TUNNEL_AT, "z": TUNNEL_AT,
                                "scale": TUNNEL_SCALE}, objects=group(g, [walls, moss, web]))
-    # Water flooding the tube's lower end; its capture is taken inside the tube, above the
-    # quad's centre.
+    # Water flooding the tube's lower end; its capture is taken inside the tube, where the camera
+    # comes down to the water by the cobweb.
     end = tunnel_world(0.3)
     pool = g.add("water_material", {"colour": rgba("1a3038", 220), "reflectivity": 0.6,
                                     "ripple_scale": 0.2, "ripple_strength": 0.3,
@@ -465,7 +467,7 @@ def cave(g):
     material = g.add(
         "cave_material",
         {"layers_strength": 0.7, "layers_scale": 0.05, "caustics_strength": 1,
-         "caustics_scale": 0.08, "caustics_speed": 0.3, "moisture_strength": 0.9},
+         "caustics_scale": 0.16, "caustics_speed": 0.3, "moisture_strength": 0.9},
         ceiling=ceiling, floor=floor, wall=wall, layers=layers, caustics=caustics,
         moisture=moisture,
     )
