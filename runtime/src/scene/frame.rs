@@ -194,6 +194,8 @@ pub struct TextureUpdate {
 pub struct Capture {
     /// Identifies the capture over the whole program (the scene's index).
     pub key: u32,
+    /// The point captured around: the water's `capture_height` above its top, over the water
+    /// nearest the camera where the camera comes nearest the water.
     pub centre: Vec3,
 }
 
