@@ -656,3 +656,317 @@ fn the_same_frame_gives_the_same_bytes() {
     assert_eq!(one, again);
     let _ = srgb_to_linear;
 }
+
+/// An 8 × 8 grey + alpha texture: white, opaque in texel columns 0–1 and 4–5, transparent in
+/// 2–3 and 6–7 (vertical stripes, each a quarter of the texture wide).
+fn striped_alpha() -> Value {
+    let data = (0..64)
+        .flat_map(|i| [1.0, if (i % 8 / 2) % 2 == 0 { 1.0 } else { 0.0 }])
+        .collect();
+    Value::Field(Field::from_vec(Shape::d2(8, 8, 2), data).unwrap())
+}
+
+/// The pixel where world point `p` lands in a `w × w` target seen by `camera`.
+fn pixel_of(camera: &CameraDesc, p: [f32; 3], w: u32) -> (u32, u32) {
+    let proj = Mat4::from_cols_array(&camera.projection(1.0));
+    let clip = proj * Mat4::from_cols_array(&camera.view_matrix) * Vec3::from(p).extend(1.0);
+    let ndc = clip.truncate() / clip.w;
+    let n = w as f32;
+    (
+        ((ndc.x + 1.0) * 0.5 * n) as u32,
+        ((1.0 - ndc.y) * 0.5 * n) as u32,
+    )
+}
+
+/// A mesh whose albedo has transparent texels is a cutout: through its holes the red wall behind
+/// it shows (it is left out of the depth pre-pass, and its holes write no depth), on its opaque
+/// stripes its own white; a particle between it and the wall shows through the holes and is
+/// hidden by the stripes, one in front of it is drawn over it.
+#[test]
+fn cutout_meshes_show_what_is_behind_their_holes() {
+    // The texture repeats every 2 units (scale ½) and is projected along z: at world x the
+    // stripe is that of u = fract(x / 2): opaque for u in [0, ¼) and [½, ¾).
+    let cutout = MaterialDesc::Triplanar(SurfaceDesc {
+        albedo: Some(ResourceId(2)),
+        normal: None,
+        colour: [1.0; 4],
+        scale: 0.5,
+        bump: 0.0,
+        specular: 0.0,
+        sharpness: 4.0,
+    });
+    let mut tables = Tables {
+        resources: vec![
+            Arc::new(Value::Mesh(square([0.0, 0.0, -6.0], 5.0, false))),
+            Arc::new(Value::Mesh(square([0.0, 0.0, -3.0], 1.6, false))),
+            Arc::new(striped_alpha()),
+        ],
+        materials: vec![plain([0.8, 0.02, 0.02, 1.0]), cutout],
+        font: None,
+    };
+    let mut f = frame(view([0.0, 0.0, 0.0], [0.0, 0.0, -1.0]));
+    // The cutout first, so a wrong depth pre-pass would hide the wall behind its holes.
+    f.objects.push(object(1, 1));
+    f.objects.push(object(0, 0));
+    let mut r = renderer();
+    let size = [128, 128];
+    let img = render(&mut r, &mut tables, &f, None, size);
+    let mut wall_only = f.clone();
+    wall_only.objects.remove(0);
+    let wall = render(&mut r, &mut tables, &wall_only, None, size);
+    let camera = f.camera;
+    let at = |img: &image::RgbaImage, x: f32| {
+        let (px_x, px_y) = pixel_of(&camera, [x, 0.0, -3.0], size[0]);
+        px(img, px_x, px_y)
+    };
+    // Stripe centres: opaque at u = ⅛ and ⅝, holes at u = ⅜ and ⅞.
+    for x in [0.25, 1.25, -0.75] {
+        let c = at(&img, x);
+        assert!(
+            c.iter().all(|&v| v > 150),
+            "opaque stripe at x = {x}: {c:?}"
+        );
+    }
+    for x in [0.75, -0.25, -1.25] {
+        let (c, behind) = (at(&img, x), at(&wall, x));
+        assert!(
+            close(c, behind, 2) && c[0] > 150 && c[1] < 60,
+            "hole at x = {x}: {c:?}, the wall alone {behind:?}"
+        );
+    }
+    // Beside the mesh: the wall.
+    assert!(close(at(&img, 1.7), at(&wall, 1.7), 2));
+
+    // A large green particle at z = −4.5 centred behind the opaque stripe at x = ¼ (on the
+    // eye's ray through it); a small yellow one in front of that stripe.
+    f.particles = vec![
+        particle([0.375, 0.0, -4.5], [0.0, 1.0, 0.0, 1.0]),
+        particle([0.25, 0.5, -2.0], [1.0, 1.0, 0.0, 1.0]),
+    ];
+    f.particles[0].size = 3.0;
+    f.particles[1].size = 0.3;
+    f.batches.push(ParticleBatch {
+        texture: None,
+        facing: Facing::Camera,
+        blend: Blend::Alpha,
+        first: 0,
+        count: 2,
+    });
+    let with = render(&mut r, &mut tables, &f, None, size);
+    let (sx, sy) = pixel_of(&camera, [0.25, 0.0, -3.0], size[0]);
+    assert!(
+        close(px(&with, sx, sy), px(&img, sx, sy), 2),
+        "the particle shows through the opaque stripe: {:?} over {:?}",
+        px(&with, sx, sy),
+        px(&img, sx, sy)
+    );
+    for x in [0.75, -0.25] {
+        let (c, before) = (at(&with, x), at(&img, x));
+        assert!(
+            c[1] > before[1] + 60,
+            "the particle is not seen through the hole at x = {x}: {c:?}, before {before:?}"
+        );
+    }
+    let (yx, yy) = pixel_of(&camera, [0.25, 0.5, -2.0], size[0]);
+    let y = px(&with, yx, yy);
+    assert!(y[0] > 200 && y[1] > 200 && y[2] < 80, "in front: {y:?}");
+
+    // Multisampled, the holes are the same: the first round(alpha·n) samples are kept.
+    let g = gpu();
+    let target = grotto_render::Target::new(&g.device, size, FORMAT, 4, None);
+    let mut encoder = g.device.create_command_encoder(&Default::default());
+    r.draw(&mut encoder, &target.views(), &mut tables, &wall_only, None);
+    g.queue.submit([encoder.finish()]);
+    let wall4 = image::RgbaImage::from_raw(
+        size[0],
+        size[1],
+        target.read_rgba8(&g.device, &g.queue).unwrap(),
+    )
+    .unwrap();
+    f.particles.clear();
+    f.batches.clear();
+    let mut encoder = g.device.create_command_encoder(&Default::default());
+    r.draw(&mut encoder, &target.views(), &mut tables, &f, None);
+    g.queue.submit([encoder.finish()]);
+    let msaa = image::RgbaImage::from_raw(
+        size[0],
+        size[1],
+        target.read_rgba8(&g.device, &g.queue).unwrap(),
+    )
+    .unwrap();
+    for x in [0.75, -0.25] {
+        assert!(
+            close(at(&msaa, x), at(&wall4, x), 3),
+            "MSAA hole at x = {x}"
+        );
+    }
+    for x in [0.25, 1.25] {
+        assert!(
+            at(&msaa, x).iter().all(|&v| v > 150),
+            "MSAA stripe at x = {x}"
+        );
+    }
+}
+
+/// S2 method 1 with a sea around an island: a 40 × 40 water plane at y = 0 with a red
+/// flat-topped island 5 high at its centre, the camera out at sea looking down. The runtime
+/// captures the scene over the water nearest the camera's start, not at the water's centre
+/// (which is inside the island): the reflection right under the camera is the sky's colour along
+/// the reflected ray, not the island's inside.
+#[test]
+fn water_around_an_island_reflects_the_sky_under_the_camera() {
+    let mut e = Encoder::new();
+    // The sea: a flat 32² grid, 40 units wide, centred on the origin.
+    e.size(2, [32, 32, 1]);
+    op_with(
+        &mut e,
+        "constant",
+        0,
+        &[("colour", P::Rgba([0.0, 0.0, 0.0, 1.0]))],
+    );
+    op_with(&mut e, "terrain", 0, &[("scale", P::Num(0.0))]);
+    op_with(
+        &mut e,
+        "water_material",
+        0,
+        &[
+            ("reflectivity", P::Num(1.0)),
+            ("ripple_strength", P::Num(0.0)),
+            ("capture_height", P::Num(1.0)),
+        ],
+    );
+    op_with(
+        &mut e,
+        "object",
+        0,
+        &[
+            ("scale", P::Num(40.0)),
+            ("x", P::Num(-20.0)),
+            ("z", P::Num(-20.0)),
+        ],
+    );
+    // The island: a disc of radius 0.3 of 20 units raised to 6 (its foot 1 under the water).
+    e.size(2, [32, 32, 1]);
+    op_with(&mut e, "constant", 0, &[("colour", P::Rgba([1.0; 4]))]);
+    op_with(
+        &mut e,
+        "falloff",
+        0,
+        &[("inner", P::Num(0.3)), ("outer", P::Num(0.32))],
+    );
+    op_with(&mut e, "threshold", 0, &[("level", P::Num(0.5))]);
+    op_with(&mut e, "terrain", 0, &[("scale", P::Num(0.3))]);
+    op_with(
+        &mut e,
+        "surface",
+        0,
+        &[("colour", P::Rgba([0.9, 0.05, 0.05, 1.0]))],
+    );
+    op_with(
+        &mut e,
+        "object",
+        0,
+        &[
+            ("scale", P::Num(20.0)),
+            ("x", P::Num(-10.0)),
+            ("y", P::Num(-1.0)),
+            ("z", P::Num(-10.0)),
+        ],
+    );
+    op_with(&mut e, "group", 0b11, &[]);
+    let keys = [[0.0, 14.0, 3.0, 0.0, 0.0, -1.0, -1.0, 0.0, 1.0, 0.0, 60.0]];
+    op_with(&mut e, "camera_path", 0, &[("keys", P::Keys(&keys))]);
+    e.size(2, [32, 32, 1]);
+    e.op_defaults(op("sky"), 0).unwrap();
+    op_with(&mut e, "scene", 0b11, &[("duration", P::Num(10.0))]);
+    op_with(&mut e, "timeline", 0, &[]);
+    e.output();
+    let mut intro = intro(&e.finish());
+    let frame = intro.frame(2.0);
+    let capture = frame.capture.expect("the water captures the scene");
+    // Over the water under the camera, 1 above the surface, outside the island.
+    assert_eq!(capture.centre, [14.0, 1.0, 0.0]);
+    let sky = intro
+        .resource(frame.sky.unwrap())
+        .and_then(Value::field)
+        .unwrap()
+        .clone();
+    let mut r = renderer();
+    let size = [64, 64];
+    let img = render(&mut r, &mut intro, &frame, None, size);
+    // The bottom rows look steeply down at the water just ahead of the camera.
+    for (x, y) in [(32, 60), (16, 56), (48, 56)] {
+        let d = ray(&frame, x, y, size);
+        let reflected = Vec3::new(d.x, -d.y, d.z);
+        let expected = sky_texel(&sky, reflected);
+        let got = px(&img, x, y);
+        assert!(
+            close(got, expected, 12),
+            "water at ({x}, {y}): {got:?}, the sky along the reflection {expected:?}"
+        );
+        assert!(
+            u32::from(got[2]) > u32::from(got[0]),
+            "red (the island) in the reflection at ({x}, {y}): {got:?}"
+        );
+    }
+}
+
+/// S1 cave caustics at full strength are bright lines, not a tint: where the pattern is 1 a floor
+/// is several times brighter than without caustics, and a vertical wall (which the pattern,
+/// projected along y, would only streak) is left as it is.
+#[test]
+fn full_caustics_light_floors_several_times_and_leave_walls() {
+    let grey = SurfaceDesc {
+        albedo: None,
+        normal: None,
+        colour: [0.1, 0.1, 0.1, 1.0],
+        scale: 1.0,
+        bump: 0.0,
+        specular: 0.0,
+        sharpness: 4.0,
+    };
+    let cave = |caustics| {
+        MaterialDesc::Cave(grotto_runtime::scene::CaveDesc {
+            ceiling: grey,
+            floor: grey,
+            wall: grey,
+            layers: None,
+            layers_strength: 0.0,
+            layers_scale: 1.0,
+            caustics,
+            caustics_strength: 1.0,
+            caustics_scale: 1.0,
+            moisture: None,
+            moisture_strength: 0.0,
+            flat: 0.6,
+        })
+    };
+    let ones = Field::from_vec(Shape::new(3, [4, 4, 4], 1), vec![1.0; 64]).unwrap();
+    let mut r = renderer();
+    let mut mean = |mesh: Mesh, caustics| {
+        let mut tables = Tables {
+            resources: vec![
+                Arc::new(Value::Mesh(mesh)),
+                Arc::new(Value::Field(ones.clone())),
+            ],
+            materials: vec![cave(caustics)],
+            font: None,
+        };
+        let mut f = frame(view([0.0, 0.0, 0.0], [0.0, -0.5, -1.0]));
+        f.objects.push(object(0, 0));
+        let img = render(&mut r, &mut tables, &f, None, [48, 48]);
+        let lit: Vec<f32> = img
+            .pixels()
+            .filter(|p| p.0[..3] != [0, 0, 0])
+            .map(|p| luminance([p.0[0], p.0[1], p.0[2]]))
+            .collect();
+        assert!(lit.len() > 200, "{} pixels drawn", lit.len());
+        lit.iter().sum::<f32>() / lit.len() as f32
+    };
+    let floor = || square([0.0, -1.5, -4.0], 3.0, true);
+    let wall = || square([0.0, -1.0, -5.0], 3.0, false);
+    let (plain, lit) = (mean(floor(), None), mean(floor(), Some(ResourceId(1))));
+    assert!(lit > 3.0 * plain, "floor {plain} → {lit} with caustics");
+    let (plain, lit) = (mean(wall(), None), mean(wall(), Some(ResourceId(1))));
+    assert!((lit - plain).abs() < 0.01 * plain, "wall {plain} → {lit}");
+}

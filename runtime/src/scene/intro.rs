@@ -11,7 +11,7 @@ use super::frame::{
     CameraDesc, Capture, CaveDesc, DrawObject, Frame, MaterialDesc, MaterialId, Reflection,
     ResourceId, SurfaceDesc, TerrainDesc, TextureUpdate, WaterDesc,
 };
-use super::math::{self, Mat4};
+use super::math::{self, Mat4, Vec3};
 use super::parts::{
     Caption, Fog, Item, Light, Material, Placement, SceneDef, Shared, Surface, Timeline,
 };
@@ -466,6 +466,7 @@ fn scene_rt(tables: &mut Tables, def: &SceneDef, index: u32, start: f32) -> Scen
     let mut objects = Vec::new();
     let mut capture = None;
     let mut world = World::new(index, def.duration);
+    let camera = def.camera().cloned().unwrap_or(Camera::Path(Vec::new()));
     if let Some(items) = def.objects.as_deref().and_then(Value::objects) {
         for item in &items.items {
             let p = match item {
@@ -513,9 +514,19 @@ fn scene_rt(tables: &mut Tables, def: &SceneDef, index: u32, start: f32) -> Scen
             };
             if let (Some(height), None) = (captures, capture) {
                 let model = math::mul(&p.parent, &p.placement.matrix(0.0));
+                // Where the camera goes: the capture is made near it (see `capture_centre`).
+                let eyes: Vec<Vec3> = match def.camera() {
+                    Some(c) => (0..=CAPTURE_SAMPLES)
+                        .map(|i| {
+                            c.at(def.duration * i as f32 / CAPTURE_SAMPLES as f32)
+                                .position
+                        })
+                        .collect(),
+                    None => Vec::new(),
+                };
                 capture = Some(Capture {
                     key: index,
-                    centre: capture_centre(p.mesh.mesh(), &model, height),
+                    centre: capture_centre(p.mesh.mesh(), &model, height, &eyes),
                 });
             }
             objects.push(ObjectRt {
@@ -527,7 +538,6 @@ fn scene_rt(tables: &mut Tables, def: &SceneDef, index: u32, start: f32) -> Scen
             });
         }
     }
-    let camera = def.camera().cloned().unwrap_or(Camera::Path(Vec::new()));
     SceneRt {
         start,
         duration: def.duration,
@@ -544,8 +554,25 @@ fn scene_rt(tables: &mut Tables, def: &SceneDef, index: u32, start: f32) -> Scen
     }
 }
 
-/// The centre of the mesh's world bounding box, raised to `height` above its top.
-fn capture_centre(mesh: Option<&crate::field::Mesh>, model: &Mat4, height: f32) -> [f32; 3] {
+/// Camera positions sampled over a scene to place its capture: every 1/64 of its duration.
+const CAPTURE_SAMPLES: u32 = 64;
+
+/// Where water reflecting the scene captures it (S2 method 1): `height` above the top of the
+/// water mesh's world bounding box, over the point of the water nearest the camera where the
+/// camera comes closest to the water. `eyes` are the camera's positions over the scene; the one
+/// nearest the box's top face (the first of equals) is taken, its x and z clamped into the box;
+/// without a camera, the box's centre. Near the camera, because that is where the viewer sees
+/// the reflection, largest where the camera is low over the water: the box's centre can be far
+/// out at sea, or inside an island that the sea surrounds, and then every reflection is the
+/// island's hills (or its inside). One point for the whole scene, because the capture is made
+/// once per scene (the thesis's static reflection cube) and a frame must not depend on which
+/// frames were drawn before it.
+fn capture_centre(
+    mesh: Option<&crate::field::Mesh>,
+    model: &Mat4,
+    height: f32,
+    eyes: &[Vec3],
+) -> [f32; 3] {
     let mut lo = [f32::INFINITY; 3];
     let mut hi = [f32::NEG_INFINITY; 3];
     for p in mesh.map(|m| &m.positions[..]).unwrap_or(&[]) {
@@ -559,5 +586,63 @@ fn capture_centre(mesh: Option<&crate::field::Mesh>, model: &Mat4, height: f32) 
         let o = math::transform_point(model, [0.0; 3]);
         return [o[0], o[1] + height, o[2]];
     }
-    [0.5 * (lo[0] + hi[0]), hi[1] + height, 0.5 * (lo[2] + hi[2])]
+    // Squared distance from `e` to the box's top face.
+    let apart = |e: &Vec3| {
+        let dx = (lo[0] - e[0]).max(e[0] - hi[0]).max(0.0);
+        let dz = (lo[2] - e[2]).max(e[2] - hi[2]).max(0.0);
+        let dy = e[1] - hi[1];
+        dx * dx + dy * dy + dz * dz
+    };
+    let mut nearest: Option<(f32, Vec3)> = None;
+    for e in eyes.iter().filter(|e| e.iter().all(|v| v.is_finite())) {
+        let d = apart(e);
+        if nearest.is_none_or(|(best, _)| d < best) {
+            nearest = Some((d, *e));
+        }
+    }
+    let (x, z) = match nearest {
+        Some((_, e)) => (e[0].clamp(lo[0], hi[0]), e[2].clamp(lo[2], hi[2])),
+        None => (0.5 * (lo[0] + hi[0]), 0.5 * (lo[2] + hi[2])),
+    };
+    [x, hi[1] + height, z]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The capture is `height` above the water, over the water nearest the camera where the
+    /// camera is nearest the water: right under it when that is over the water, at the water's
+    /// edge when it is beyond it, at the box's centre without a camera.
+    #[test]
+    fn the_capture_is_over_the_water_nearest_the_camera() {
+        let sea = crate::field::Mesh {
+            positions: alloc::vec![
+                [-10.0, 0.0, -10.0],
+                [10.0, 0.0, -10.0],
+                [10.0, 0.0, 10.0],
+                [-10.0, 0.0, 10.0]
+            ],
+            normals: alloc::vec![[0.0, 1.0, 0.0]; 4],
+            uvs: Vec::new(),
+            indices: alloc::vec![0, 1, 2, 0, 2, 3],
+        };
+        // Raised by 1 and moved by +5 in x.
+        let mut model = math::IDENTITY;
+        model[13] = 1.0;
+        model[12] = 5.0;
+        let at = |eyes: &[Vec3]| capture_centre(Some(&sea), &model, 2.0, eyes);
+        assert_eq!(at(&[[3.0, 7.0, 4.0]]), [3.0, 3.0, 4.0]);
+        assert_eq!(at(&[[30.0, 7.0, -40.0]]), [15.0, 3.0, -10.0]);
+        assert_eq!(at(&[]), [5.0, 3.0, 0.0]);
+        assert_eq!(at(&[[f32::NAN, 0.0, 1.0]]), [5.0, 3.0, 0.0]);
+        // A camera path: high over the water, then low beyond its edge, then low over it.
+        let path = [
+            [0.0, 30.0, 0.0],
+            [40.0, 1.5, 0.0],
+            [-2.0, 2.0, 6.0],
+            [8.0, 2.0, 6.0],
+        ];
+        assert_eq!(at(&path), [-2.0, 3.0, 6.0]);
+    }
 }
