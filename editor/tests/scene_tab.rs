@@ -535,3 +535,29 @@ fn scrubbing_far_into_a_simulated_scene_steps_it_off_the_ui_thread() {
     assert!(!h.state().scene_tab.is_preparing());
     assert_eq!(h.state().scene_tab.frame().time, 12.2);
 }
+
+#[test]
+fn viewing_a_scene_from_the_2d_tab_opens_the_scene_tab_once() {
+    let mut h = editor_on("seaside.json", "seaside");
+    h.state_mut().tab = ViewTab::TwoD;
+    // A new node to view: the scene node again counts only once, so view the hills, then it.
+    let hills = h
+        .state()
+        .doc
+        .graph
+        .nodes
+        .iter()
+        .find(|(_, n)| n.op == "terrain")
+        .map(|(id, _)| *id)
+        .unwrap();
+    h.state_mut().viewed = Some(hills);
+    h.run_steps(2);
+    assert_eq!(h.state().tab, ViewTab::ThreeD, "a mesh opens the 3D tab");
+    h.state_mut().tab = ViewTab::TwoD;
+    h.run_steps(2);
+    assert_eq!(h.state().tab, ViewTab::TwoD, "choosing 2D again is kept");
+    let scene = h.state().doc.graph.outputs[0].node;
+    h.state_mut().viewed = Some(scene);
+    h.run_steps(2);
+    assert_eq!(h.state().tab, ViewTab::Scene, "a scene opens the Scene tab");
+}

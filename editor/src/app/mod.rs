@@ -74,6 +74,8 @@ pub struct EditorApp {
     /// The player started by "Play in the player", if any.
     pub player: Option<std::process::Child>,
     pub tab: ViewTab,
+    /// The node [`EditorApp::pick_tab`] last chose a tab for.
+    tab_picked_for: Option<NodeId>,
     /// The Space/Tab add-node popup and where it opened (screen).
     pub add_popup: Option<(AddMenu, Pos2)>,
     /// Drags and typing between two presses are one gesture (one undo step).
@@ -126,6 +128,7 @@ impl EditorApp {
             mesh_tab: MeshTab::default(),
             scene_tab: SceneTab::default(),
             thumbs: None,
+            tab_picked_for: None,
             player: None,
             tab: ViewTab::TwoD,
             add_popup: None,
@@ -377,6 +380,29 @@ impl EditorApp {
         self.update_thumbnails(ctx);
     }
 
+    /// The first time a node's value is seen in the 2D tab and the 2D tab cannot show it, the
+    /// tab that can is chosen (a mesh: 3D; a scene or timeline: Scene). Choosing 2D again
+    /// afterwards stays 2D for that node.
+    fn pick_tab(&mut self, value: Option<&grotto_runtime::Value>) {
+        let (Some(node), Some(value)) = (self.viewed, value) else {
+            return;
+        };
+        if self.tab_picked_for == Some(node) {
+            return;
+        }
+        self.tab_picked_for = Some(node);
+        if self.tab != ViewTab::TwoD {
+            return;
+        }
+        match value.kind() {
+            grotto_runtime::Kind::Mesh => self.tab = ViewTab::ThreeD,
+            grotto_runtime::Kind::Scene | grotto_runtime::Kind::Timeline => {
+                self.tab = ViewTab::Scene;
+            }
+            _ => {}
+        }
+    }
+
     /// Gives the viewers and the thumbnails eframe's wgpu device (once; later calls do nothing).
     pub fn attach(&mut self, render_state: &egui_wgpu::RenderState) {
         self.mesh_tab.attach(render_state);
@@ -486,6 +512,7 @@ impl EditorApp {
             .viewed
             .and_then(|v| self.feedback.node(v))
             .and_then(|f| f.value.clone());
+        self.pick_tab(value.as_deref());
         let viewer_height = (ui.available_height() * 0.5).max(200.0);
         ui.allocate_ui(egui::vec2(ui.available_width(), viewer_height), |ui| {
             ui.set_min_height(viewer_height);
