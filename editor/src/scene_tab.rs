@@ -45,13 +45,17 @@ struct Shared {
 
 /// An intro being built, or stepped to a new time, on a thread of its own.
 struct Preparation {
-    result: Receiver<Result<Intro, String>>,
+    /// The intro and the time it is stepped to.
+    result: Receiver<Result<(Intro, f32), String>>,
     /// When it was asked for, for the edit-to-frame time.
     since: Instant,
     /// A seek: the tab's own intro stepped to a time far from its last frame (no new value).
     seek: bool,
-    /// The time the intro is stepped to.
+    /// The time the intro is asked to be stepped to.
     time: f32,
+    /// The tab's first intro: it may start later than asked, where the first fade-in has
+    /// cleared, so the tab does not open on black.
+    first: bool,
 }
 
 /// Scrubs by more than this many seconds step the simulations off the UI thread.
@@ -60,8 +64,10 @@ const SEEK_OFF_THREAD: f32 = 0.5;
 impl Preparation {
     /// Starts building the intro of `value`, stepped to `time`. Without a thread (none could be
     /// started) the work is done now and the result is ready at once.
-    fn start(value: Arc<Value>, time: f32) -> Preparation {
-        Preparation::spawn(false, time, move || prepare(&value, time))
+    fn start(value: Arc<Value>, time: f32, first: bool) -> Preparation {
+        let mut p = Preparation::spawn(false, time, move || prepare(&value, time, first));
+        p.first = first;
+        p
     }
 
     /// Starts stepping `intro` to `time` (a scrub far ahead replays its simulations).
@@ -69,14 +75,14 @@ impl Preparation {
         Preparation::spawn(true, time, move || {
             let mut frame = Frame::default();
             intro.frame_into(time.clamp(0.0, intro.duration()), &mut frame);
-            Ok(intro)
+            Ok((intro, time))
         })
     }
 
     fn spawn(
         seek: bool,
         time: f32,
-        work: impl FnOnce() -> Result<Intro, String> + Send + 'static,
+        work: impl FnOnce() -> Result<(Intro, f32), String> + Send + 'static,
     ) -> Preparation {
         let (tx, rx) = channel();
         // The work stays reachable if no thread can be started, and is then done here.
@@ -102,17 +108,33 @@ impl Preparation {
             since: Instant::now(),
             seek,
             time,
+            first: false,
         }
     }
 }
 
-/// The intro of `value`, with snapshots on, its simulations stepped to `time`.
-fn prepare(value: &Value, time: f32) -> Result<Intro, String> {
+/// The intro of `value`, with snapshots on, its simulations stepped to `time`, and that time.
+/// With `first` and `time` 0, the time is moved on to where the first fade-in has cleared
+/// (looked for in steps of 0.05 s over at most 3 s).
+fn prepare(value: &Value, time: f32, first: bool) -> Result<(Intro, f32), String> {
     let mut intro = Intro::new(std::slice::from_ref(value)).map_err(|e| e.to_string())?;
     intro.set_snapshots(true);
     let mut frame = Frame::default();
-    intro.frame_into(time.clamp(0.0, intro.duration()), &mut frame);
-    Ok(intro)
+    let mut t = time.clamp(0.0, intro.duration());
+    intro.frame_into(t, &mut frame);
+    if first && t == 0.0 {
+        let limit = intro.duration().min(3.0);
+        while frame.fade > 0.02 && t + 0.05 <= limit {
+            t += 0.05;
+            intro.frame_into(t, &mut frame);
+        }
+        if frame.fade > 0.02 {
+            // No clear moment early on: start at the start after all.
+            t = 0.0;
+            intro.frame_into(t, &mut frame);
+        }
+    }
+    Ok((intro, t))
 }
 
 /// The GPU side, once eframe has a wgpu device.
@@ -259,7 +281,8 @@ impl SceneTab {
                 if self.preparing.is_some() {
                     self.queued = Some(Arc::clone(v));
                 } else {
-                    self.preparing = Some(Preparation::start(Arc::clone(v), self.time));
+                    let first = self.duration == 0.0;
+                    self.preparing = Some(Preparation::start(Arc::clone(v), self.time, first));
                 }
             }
         }
@@ -293,11 +316,16 @@ impl SceneTab {
                 Err(true) => return, // not ready yet
                 Err(false) => Err("the scene thread stopped without an intro".into()),
             };
-            let (since, seek, time) = (p.since, p.seek, p.time);
+            let (since, seek, asked, first) = (p.since, p.seek, p.time, p.first);
             self.preparing = None;
-            if result.is_ok() {
-                self.stepped_to = time;
-            }
+            let result = result.map(|(intro, t)| {
+                self.stepped_to = t;
+                // The first intro opens where its fade-in has cleared, unless the time moved.
+                if first && self.time == asked {
+                    self.time = t;
+                }
+                intro
+            });
             match (seek, result) {
                 (true, Ok(intro)) => self.with_intro(|slot| *slot = Some(intro)),
                 (true, Err(e)) => {
@@ -307,11 +335,14 @@ impl SceneTab {
                 }
                 (false, result) => {
                     self.install(result);
-                    self.last_prepare = Some(since.elapsed().as_secs_f64());
+                    if !first {
+                        self.last_prepare = Some(since.elapsed().as_secs_f64());
+                    }
                 }
             }
             if let Some(v) = self.queued.take() {
-                self.preparing = Some(Preparation::start(v, self.time));
+                let first = self.duration == 0.0;
+                self.preparing = Some(Preparation::start(v, self.time, first));
             }
         }
     }

@@ -91,7 +91,9 @@ fn play_advances_pause_stops_and_scrubbing_shows_the_players_frame() {
     let tab = &h.state().scene_tab;
     assert!(tab.error().is_none(), "{:?}", tab.error());
     assert_eq!(tab.duration(), 16.0, "the seaside scene lasts 16 s");
-    assert_eq!(tab.time, 0.0);
+    // It opens where its one-second fade from black has cleared, not on black.
+    assert!(tab.time > 0.9 && tab.time <= 1.01, "opened at {}", tab.time);
+    assert!(tab.frame().fade <= 0.02, "fade {}", tab.frame().fade);
 
     h.get_by_label("▶ Play").click();
     for _ in 0..10 {
@@ -502,7 +504,8 @@ fn the_scene_tab_shows_the_players_picture_for_the_same_time() {
 #[test]
 fn scrubbing_far_into_a_simulated_scene_steps_it_off_the_ui_thread() {
     let mut h = editor_on("cave.json", "cave");
-    assert_eq!(h.state().scene_tab.frame().time, 0.0);
+    let opened = h.state().scene_tab.frame().time;
+    assert!(opened < 1.5, "opened at {opened}");
     // 12 s of the cave's particles, lianas and carpets: replayed on the scene thread.
     h.state_mut().scene_tab.time = 12.0;
     h.step();
@@ -510,7 +513,7 @@ fn scrubbing_far_into_a_simulated_scene_steps_it_off_the_ui_thread() {
     assert!(tab.is_preparing(), "the seek ran on the UI thread");
     assert_eq!(
         tab.frame().time,
-        0.0,
+        opened,
         "the last frame stays while the seek runs"
     );
     // The controls stay up meanwhile.
