@@ -122,21 +122,19 @@ impl MeshTab {
 
     /// Finds the camera paths over the shown mesh again when it or a scene value changed.
     fn update_paths(&mut self, feedback: &Feedback) {
-        let mut scenes: Vec<(NodeId, Arc<Value>)> = feedback
-            .nodes
-            .iter()
-            .filter_map(|(id, f)| f.value.as_ref().map(|v| (*id, Arc::clone(v))))
-            .filter(|(_, v)| is_playable(v))
-            .collect();
-        scenes.sort_by_key(|(id, _)| *id);
         let mesh = self
             .shown
             .as_ref()
             .filter(|v| matches!(***v, Value::Mesh(_)));
-        let mut key: Vec<(NodeId, usize)> = scenes
+        // What the paths depend on, compared every frame without cloning a value.
+        let mut key: Vec<(NodeId, usize)> = feedback
+            .nodes
             .iter()
-            .map(|(id, v)| (*id, Arc::as_ptr(v) as usize))
+            .filter_map(|(id, f)| f.value.as_ref().map(|v| (*id, v)))
+            .filter(|(_, v)| is_playable(v))
+            .map(|(id, v)| (id, Arc::as_ptr(v) as usize))
             .collect();
+        key.sort_unstable();
         key.push((
             NodeId(u32::MAX),
             mesh.map_or(0, |m| Arc::as_ptr(m) as usize),
@@ -145,6 +143,13 @@ impl MeshTab {
             return;
         }
         self.paths_from = key;
+        let scenes: Vec<(NodeId, Arc<Value>)> = self.paths_from[..self.paths_from.len() - 1]
+            .iter()
+            .filter_map(|(id, _)| {
+                let v = feedback.node(*id)?.value.as_ref()?;
+                Some((*id, Arc::clone(v)))
+            })
+            .collect();
         let paths = mesh.map_or_else(Vec::new, |m| paths_over(m, &scenes));
         if let Some(view) = &mut self.view {
             view.set_paths(paths);

@@ -32,8 +32,8 @@ use glam::{Mat4, Vec3};
 use grotto_graph::NodeId;
 use grotto_render::{Renderer, Target, msaa_samples};
 use grotto_runtime::scene::{
-    Camera, CameraDesc, Fog, Intro, Item, Key, Light, Material, Objects, Placed, Placement,
-    SceneDef, Scenes, Surface, Timeline, View,
+    Camera, CameraDesc, Intro, Item, Light, Material, Objects, Placed, Placement, SceneDef, Scenes,
+    Surface, Timeline, View,
 };
 use grotto_runtime::{Frame, Kind, Value};
 
@@ -358,14 +358,7 @@ fn placed(mesh: Arc<Value>, material: Arc<Value>) -> Arc<Value> {
 
 /// An intro of one still scene holding `objects` and `sky` (its camera is replaced when drawn).
 fn staged(objects: Option<Arc<Value>>, sky: Option<Arc<Value>>) -> Result<Intro, String> {
-    let view = horizon().view;
-    let key = Key {
-        time: 0.0,
-        position: view.position,
-        view: view.forward,
-        up: view.up,
-        fov: view.fov_y.to_degrees(),
-    };
+    let key = crate::scene_tab::key_of(&horizon().view, 0.0);
     let scene = SceneDef {
         objects,
         camera: Arc::new(Value::Camera(Camera::Path(vec![key]))),
@@ -378,12 +371,8 @@ fn staged(objects: Option<Arc<Value>>, sky: Option<Arc<Value>>) -> Result<Intro,
             colour: [0.82; 3],
             ambient: [0.18; 3],
         },
-        fog: Fog {
-            colour: [0.0; 3],
-            density: 0.0,
-            falloff: 0.0,
-            base: 0.0,
-        },
+        // None: the default frame's.
+        fog: Frame::default().fog,
         far: 1000.0,
     };
     let timeline = Value::Timeline(Timeline {

@@ -111,3 +111,22 @@ pub fn choose_path(h: &mut Harness<'_, EditorApp>, menu: &str, item: &str, path:
     h.key_press(Key::Enter);
     h.step();
 }
+
+/// Runs a frame, waits for the Scene tab's preparation (an edited intro, or a far seek stepped
+/// off the UI thread), and runs a frame that shows it.
+pub fn scene_ready(h: &mut Harness<'_, EditorApp>) {
+    h.step();
+    assert!(
+        h.state_mut()
+            .scene_tab
+            .wait_prepared(std::time::Duration::from_secs(120))
+    );
+    h.step();
+}
+
+/// Scrubs to `t` and waits until the tab shows it.
+pub fn show(h: &mut Harness<'_, EditorApp>, t: f32) {
+    h.state_mut().scene_tab.time = t;
+    scene_ready(h);
+    assert_eq!(h.state().scene_tab.frame().time, t);
+}

@@ -113,14 +113,7 @@ fn edit_to_scene_frame_in_the_cave() {
     let mut h = harness_no_render(app);
     settle(&mut h);
     for (i, t) in [0.0, 10.0].into_iter().enumerate() {
-        h.state_mut().scene_tab.time = t;
-        h.step();
-        assert!(
-            h.state_mut()
-                .scene_tab
-                .wait_prepared(std::time::Duration::from_secs(120))
-        );
-        h.step();
+        show(&mut h, t);
         let start = std::time::Instant::now();
         h.state_mut().apply(
             Edit::SetParam {
@@ -133,13 +126,7 @@ fn edit_to_scene_frame_in_the_cave() {
         let ctx = h.ctx.clone();
         h.state_mut().settle(&ctx);
         let evaluated = start.elapsed();
-        h.step();
-        assert!(
-            h.state_mut()
-                .scene_tab
-                .wait_prepared(std::time::Duration::from_secs(120))
-        );
-        h.step();
+        scene_ready(&mut h);
         let shown = start.elapsed();
         assert!(h.state().scene_tab.error().is_none());
         println!(

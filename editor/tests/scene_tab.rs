@@ -59,20 +59,6 @@ fn player_frame(graph: &Graph, t: f32) -> grotto_runtime::Frame {
     intro.frame(t)
 }
 
-/// Scrubs to `t` and waits until the tab shows it (a far seek into a simulated scene is
-/// stepped off the UI thread).
-fn show(h: &mut Harness<'_, EditorApp>, t: f32) {
-    h.state_mut().scene_tab.time = t;
-    h.step();
-    assert!(
-        h.state_mut()
-            .scene_tab
-            .wait_prepared(std::time::Duration::from_secs(120))
-    );
-    h.step();
-    assert_eq!(h.state().scene_tab.frame().time, t);
-}
-
 /// The Scene tab's picture, as RGBA pixels of the panel's viewer area.
 fn picture(h: &mut Harness<'_, EditorApp>) -> Vec<u8> {
     let img = h.render().unwrap();

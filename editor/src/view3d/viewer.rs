@@ -13,8 +13,7 @@ use grotto_render::{Overlay, Renderer, Tables, Wireframe, msaa_samples};
 use grotto_runtime::field::Mesh;
 use grotto_runtime::ops::srgb_to_linear;
 use grotto_runtime::scene::{
-    CameraDesc, DrawObject, Fog, Light, MaterialDesc, MaterialId, ResourceId, SurfaceDesc, View,
-    math,
+    CameraDesc, DrawObject, Light, MaterialDesc, MaterialId, ResourceId, SurfaceDesc, View, math,
 };
 use grotto_runtime::{Field, Frame, Value};
 
@@ -549,12 +548,7 @@ pub(crate) fn orbit_frame(camera: &OrbitCamera) -> Frame {
             colour: [1.0 - AMBIENT; 3],
             ambient: [AMBIENT; 3],
         },
-        fog: Fog {
-            colour: [0.0; 3],
-            density: 0.0,
-            falloff: 0.0,
-            base: 0.0,
-        },
+        // No fog: the default frame's.
         ..Frame::default()
     }
 }
