@@ -127,9 +127,7 @@ impl<'a> Par<'a> {
     where
         F: Fn(usize, &mut [f32]) + Sync,
     {
-        // About 64 KiB of output per block: small enough to balance, large enough to amortise.
-        let block_rows = (16_384 / row_len.max(1)).max(1);
-        self.blocks(out, row_len, block_rows, |first, rows| {
+        self.blocks(out, row_len, rows_per_block(row_len), |first, rows| {
             for (i, row) in rows.chunks_exact_mut(row_len).enumerate() {
                 kernel(first + i, row);
             }
@@ -236,6 +234,12 @@ impl<'a> Par<'a> {
     {
         Par::SERIAL.each(items, 1, init, f)
     }
+}
+
+/// Rows per block of [`Par::rows`]: about 64 KiB of output per block, small enough to balance
+/// the threads and to stay in cache, large enough to amortise the loop.
+pub fn rows_per_block(row_len: usize) -> usize {
+    (16_384 / row_len.max(1)).max(1)
 }
 
 /// A pool of persistent worker threads (with `std`; without it, a count and nothing else). An

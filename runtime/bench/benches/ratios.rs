@@ -249,6 +249,22 @@ fn peer_noise(name: &str, n: u32, f: impl Fn(usize) -> Vec<f32> + 'static) -> Pe
 }
 
 /// A copy of the bytes of a field of `shape` into a preallocated buffer.
+/// memcpy of a field of `shape` in an operator's blocks on `threads` persistent threads.
+fn memcpy_threads(name: &str, shape: Shape, threads: usize) -> Pending {
+    let mut m = Memcpy::new(shape);
+    Case::pending(
+        name,
+        threads,
+        samples(shape),
+        Box::new(move || {
+            let start = Stamp::now();
+            m.run_on_threads(threads);
+            start.elapsed()
+        }),
+        Box::new(|| None),
+    )
+}
+
 fn memcpy(name: &str, shape: Shape) -> Pending {
     let mut m = Memcpy::new(shape);
     Case::pending(
@@ -493,6 +509,19 @@ fn plan() -> Plan {
     // Blur, one pass, the whole operator, against memcpy of the same bytes.
     let memcpy_grey = p.add(memcpy("memcpy grey (4 MiB)", grey));
     let memcpy_rgba = p.add(memcpy("memcpy rgba (16 MiB)", rgba));
+    // What two threads can gain on a loop that only moves memory: the ceiling of every
+    // memory-bound operator's two-thread ratio on this machine.
+    let copy1 = p.add(memcpy_threads("memcpy rgba in blocks t1", rgba, 1));
+    let copy2 = p.add(memcpy_threads("memcpy rgba in blocks t2", rgba, 2));
+    p.ratio(
+        "memcpy rgba in an operator's blocks: 2 threads vs 1 (no target: the memory-bound ceiling)",
+        copy1,
+        copy2,
+        0.0,
+    );
+    if let Some(r) = p.ratios.last_mut() {
+        r.threads = true;
+    }
     for (shape, copy, name) in [(grey, memcpy_grey, "grey"), (rgba, memcpy_rgba, "rgba")] {
         let field = input_field(shape, 1);
         for px in [1, 4, 16, 64] {

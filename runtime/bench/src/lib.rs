@@ -18,7 +18,7 @@
 use std::sync::Arc;
 
 use grotto_runtime::ops::ParamDefault;
-use grotto_runtime::par::Workers;
+use grotto_runtime::par::{Par, Workers};
 use grotto_runtime::{
     Encoder, Executor, Field, Limits, OpDef, ParamValue, Program, Shape, ValidatedProgram, Value,
     codec, ops,
@@ -33,17 +33,21 @@ thread_local! {
 /// An executor on `threads` threads: persistent worker threads shared by every call, and a fresh
 /// (empty) buffer pool, so each call faults in the memory it allocates as a first call would.
 pub fn executor(threads: usize) -> Executor {
+    Executor::with_workers(&workers(threads))
+}
+
+/// The persistent worker threads for loops on `threads` threads (started on first use).
+pub fn workers(threads: usize) -> Workers {
     WORKERS.with(|w| {
         let mut pools = w.borrow_mut();
-        let pool = match pools.iter().find(|p| p.threads() == threads) {
+        match pools.iter().find(|p| p.threads() == threads) {
             Some(p) => p.clone(),
             None => {
                 let p = Workers::new(threads);
                 pools.push(p.clone());
                 p
             }
-        };
-        Executor::with_workers(&pool)
+        }
     })
 }
 
@@ -290,6 +294,24 @@ impl Memcpy {
     /// One copy; returns a value derived from the destination so it is not optimised away.
     pub fn run(&mut self) -> f32 {
         self.dst.copy_from_slice(std::hint::black_box(&self.src));
+        std::hint::black_box(self.dst[self.dst.len() / 2])
+    }
+
+    /// One copy cut into the blocks an operator's row loop uses (about 64 KiB each), on
+    /// `threads` of the persistent worker threads: the most that two threads can gain on a loop
+    /// that only moves memory, on this machine.
+    pub fn run_on_threads(&mut self, threads: usize) -> f32 {
+        let workers = workers(threads);
+        let par = Par {
+            threads,
+            cancel: None,
+            workers: Some(&workers),
+        };
+        let (src, row) = (std::hint::black_box(&self.src), 4096);
+        par.rows(&mut self.dst, row, |r, out| {
+            out.copy_from_slice(&src[r * row..r * row + out.len()]);
+        })
+        .expect("nothing cancels the copy");
         std::hint::black_box(self.dst[self.dst.len() / 2])
     }
 }

@@ -106,9 +106,7 @@ pub fn infer_mix(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
 /// Constant colour: every sample is the RGBA colour (T4 utility).
 pub fn run_constant(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let colour = Params::new(ctx.params).rgba();
-    let mut out = ctx.alloc_out_for_overwrite()?;
-    let row_len = out.shape().row_len();
-    rows(&ctx.par, out.data_mut(), row_len, |_, row| {
+    let out = ctx.fill_out_rows(|_, row| {
         for s in row.chunks_exact_mut(4) {
             s.copy_from_slice(&colour);
         }
@@ -204,9 +202,7 @@ pub fn run_extract(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let which = Params::new(ctx.params).u32() as usize;
     let src = ctx.field(0);
     let ch = src.shape().channels as usize;
-    let mut out = ctx.alloc_out_for_overwrite()?;
-    let row_len = out.shape().row_len();
-    rows(&ctx.par, out.data_mut(), row_len, |r, row| {
+    let out = ctx.fill_out_rows(|r, row| {
         let input = src.row(r);
         for (o, s) in row.iter_mut().zip(input.chunks_exact(ch)) {
             *o = if which == 4 {
@@ -279,10 +275,8 @@ fn binary(
         return Ok(ctx.wrap(out));
     }
     let (a, b) = (ctx.field(0), ctx.field(1));
-    let mut out = ctx.alloc_out_for_overwrite()?;
     let alpha_from_a = ca == 4 || cb != 4;
-    let row_len = out.shape().row_len();
-    rows(&ctx.par, out.data_mut(), row_len, |r, row| {
+    let out = ctx.fill_out_rows(|r, row| {
         let (ra, rb) = (a.row(r), b.row(r));
         for (x, o) in row.chunks_exact_mut(out_channels).enumerate() {
             let (sa, sb) = (&ra[x * ca..], &rb[x * cb..]);
@@ -507,13 +501,13 @@ fn per_sample_3_with(
         ctx.field(1).shape().channels as usize,
     );
     let width = ctx.out.shape.width() as usize;
-    let row_len = ctx.out.shape.row_len();
     // Into the first input's buffer when it has the output's channels (`fast` only: the loop
     // below reads the same samples, so it gives the same bits, with one more allocation).
     #[cfg(feature = "fast")]
     if ca == channels {
         let mut out = ctx.take_field(0)?;
         let b = ctx.field(1);
+        let row_len = out.shape().row_len();
         rows(&ctx.par, out.data_mut(), row_len, |r, row| {
             let rb = b.row(r);
             for (x, o) in row.chunks_exact_mut(channels).enumerate() {
@@ -525,8 +519,7 @@ fn per_sample_3_with(
         return Ok(ctx.wrap(out));
     }
     let (a, b) = (ctx.field(0), ctx.field(1));
-    let mut out = ctx.alloc_out_for_overwrite()?;
-    rows(&ctx.par, out.data_mut(), row_len, |r, row| {
+    let out = ctx.fill_out_rows(|r, row| {
         let (ra, rb) = (a.row(r), b.row(r));
         for (x, o) in row.chunks_exact_mut(channels).enumerate() {
             f(&ra[x * ca..], ca, &rb[x * cb..], cb, r * width + x, o);
@@ -556,9 +549,7 @@ pub fn run_gradient(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     {
         let src = ctx.field(0);
         let ch = src.shape().channels as usize;
-        let mut out = ctx.alloc_out_for_overwrite()?;
-        let row_len = out.shape().row_len();
-        rows(&ctx.par, out.data_mut(), row_len, |r, row| {
+        let out = ctx.fill_out_rows(|r, row| {
             for (o, s) in row.chunks_exact_mut(4).zip(src.row(r).chunks_exact(ch)) {
                 let v = if ch >= 3 {
                     luma(s[0], s[1], s[2])
@@ -595,9 +586,7 @@ fn gradient_fast(ctx: &mut OpCtx<'_>, lut: alloc::vec::Vec<[f32; 4]>) -> Result<
     drop(lut);
     let src = ctx.field(0);
     let ch = src.shape().channels as usize;
-    let mut out = ctx.alloc_out_for_overwrite()?;
-    let row_len = out.shape().row_len();
-    rows(&ctx.par, out.data_mut(), row_len, |r, row| {
+    let out = ctx.fill_out_rows(|r, row| {
         let input = src.row(r);
         match ch {
             1 => gradient_row(row, &intervals, |k, v| {

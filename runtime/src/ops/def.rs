@@ -295,11 +295,72 @@ impl OpCtx<'_> {
         }
     }
 
-    /// A zeroed field of the inferred output shape.
+    /// A zeroed field of the inferred output shape (a fresh allocation is zero already; only a
+    /// reused buffer is cleared).
     pub fn alloc_out(&self) -> Result<Field, ExecError> {
-        let mut f = self.alloc_out_for_overwrite()?;
-        f.data_mut().fill(0.0);
-        Ok(f)
+        let shape = self.out.shape;
+        let len = usize::try_from(shape.values().ok_or_else(oom)?).map_err(|_| oom())?;
+        match self.pool.take(len) {
+            Some(mut data) => {
+                data.fill(0.0);
+                Field::from_vec(shape, data).ok_or_else(oom)
+            }
+            None => Field::try_new(shape).map_err(|_| oom()),
+        }
+    }
+
+    /// A new field of the inferred output shape whose rows are written by `kernel(row, values)`,
+    /// in parallel as [`rows`] runs them. As with [`OpCtx::alloc_out_for_overwrite`], the kernel
+    /// must write every value of its rows: what it finds there is unspecified (zeros, or a
+    /// reused buffer's values).
+    ///
+    /// With `fast`, a fresh buffer is not zeroed up front: each block is cleared by the thread
+    /// about to compute it, just before it does, so the clearing is shared by the threads and
+    /// done in cache rather than as a serial pass over the whole field (for a 1024² RGBA output
+    /// that pass was a quarter of a per-sample operator's time, and all of it on one thread).
+    #[inline]
+    pub fn fill_out_rows<F>(&self, kernel: F) -> Result<Field, ExecError>
+    where
+        F: Fn(usize, &mut [f32]) + Sync,
+    {
+        let row_len = self.out.shape.row_len();
+        #[cfg(feature = "fast")]
+        return self.fill_out_blocks(crate::par::rows_per_block(row_len), |first, block| {
+            for (i, row) in block.chunks_exact_mut(row_len.max(1)).enumerate() {
+                kernel(first + i, row);
+            }
+        });
+        #[cfg(not(feature = "fast"))]
+        {
+            let mut out = self.alloc_out_for_overwrite()?;
+            rows(&self.par, out.data_mut(), row_len, kernel)?;
+            Ok(out)
+        }
+    }
+
+    /// [`OpCtx::fill_out_rows`] for a kernel that computes blocks of `block_rows` rows,
+    /// `kernel(first_row, values)`, as [`blocks`] runs them.
+    #[inline]
+    pub fn fill_out_blocks<F>(&self, block_rows: usize, kernel: F) -> Result<Field, ExecError>
+    where
+        F: Fn(usize, &mut [f32]) + Sync,
+    {
+        let shape = self.out.shape;
+        let len = usize::try_from(shape.values().ok_or_else(oom)?).map_err(|_| oom())?;
+        match self.pool.take(len) {
+            Some(data) => {
+                let mut out = Field::from_vec(shape, data).ok_or_else(oom)?;
+                blocks(
+                    &self.par,
+                    out.data_mut(),
+                    shape.row_len(),
+                    block_rows,
+                    kernel,
+                )?;
+                Ok(out)
+            }
+            None => new_field(&self.par, shape, block_rows, kernel),
+        }
     }
 
     /// A field of the inferred output shape whose contents are unspecified (a reused buffer):
@@ -403,6 +464,77 @@ impl<'a> Params<'a> {
     }
 }
 
+/// A new field of `shape` whose blocks of `block_rows` rows are written by `kernel(first_row,
+/// values)`, run as [`blocks`] runs them; the kernel must write every value. With `fast`, each
+/// block is zeroed by the thread that computes it, just before it does (see
+/// [`OpCtx::fill_out_rows`]); without it, the field is allocated zeroed.
+#[inline]
+pub fn new_field<F>(
+    par: &Par<'_>,
+    shape: Shape,
+    block_rows: usize,
+    kernel: F,
+) -> Result<Field, ExecError>
+where
+    F: Fn(usize, &mut [f32]) + Sync,
+{
+    #[cfg(feature = "fast")]
+    {
+        let len = usize::try_from(shape.values().ok_or_else(oom)?).map_err(|_| oom())?;
+        let data = fill_new(par, len, shape.row_len(), block_rows, kernel)?;
+        Field::from_vec(shape, data).ok_or_else(oom)
+    }
+    #[cfg(not(feature = "fast"))]
+    {
+        let mut out = Field::try_new(shape).map_err(|_| oom())?;
+        blocks(par, out.data_mut(), shape.row_len(), block_rows, kernel)?;
+        Ok(out)
+    }
+}
+
+/// `len` new values in blocks of `block_rows` rows of `row_len`, each block zeroed (so that no
+/// uninitialised value is ever read) and then written by `kernel(first_row, block)`, on
+/// whichever thread computes it.
+#[cfg(feature = "fast")]
+#[allow(
+    unsafe_code,
+    reason = "blocks of uninitialised capacity are handed out once zeroed; see SAFETY"
+)]
+fn fill_new<F>(
+    par: &Par<'_>,
+    len: usize,
+    row_len: usize,
+    block_rows: usize,
+    kernel: F,
+) -> Result<alloc::vec::Vec<f32>, ExecError>
+where
+    F: Fn(usize, &mut [f32]) + Sync,
+{
+    use core::mem::MaybeUninit;
+    let mut data: alloc::vec::Vec<f32> = alloc::vec::Vec::new();
+    data.try_reserve_exact(len).map_err(|_| oom())?;
+    let block_rows = block_rows.max(1);
+    let block_len = row_len.max(1).saturating_mul(block_rows);
+    let spare = &mut data.spare_capacity_mut()[..len];
+    par.each(
+        spare.chunks_mut(block_len).enumerate(),
+        len.div_ceil(block_len),
+        || Ok(()),
+        |_, (i, block): (usize, &mut [MaybeUninit<f32>])| {
+            block.fill(MaybeUninit::new(0.0));
+            // SAFETY: every element of `block` was initialised just above, and
+            // `MaybeUninit<f32>` has the layout of `f32`.
+            let block = unsafe { &mut *(core::ptr::from_mut(block) as *mut [f32]) };
+            kernel(i * block_rows, block);
+            Ok::<(), ExecError>(())
+        },
+    )?;
+    // SAFETY: `each` returned Ok, so it visited every block, and the blocks cover `0..len`
+    // (capacity ≥ len was reserved), so all `len` values are initialised.
+    unsafe { data.set_len(len) };
+    Ok(data)
+}
+
 /// [`Par::rows`], through one shared copy of the row loop when `fast` is off: the kernel is
 /// called through a `dyn` reference (one indirect call per row) instead of monomorphising the
 /// loop once per operator. The same rows run in the same order, so the same bits.
@@ -458,4 +590,81 @@ fn shared_blocks(
     kernel: &(dyn Fn(usize, &mut [f32]) + Sync),
 ) -> Result<(), Cancelled> {
     par.blocks(out, row_len, block_rows, kernel)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::exec::Pool;
+    use crate::par::Workers;
+    use alloc::vec;
+    use alloc::vec::Vec;
+    use core::sync::atomic::AtomicBool;
+
+    /// Every value written by the row kernel, whatever the thread count and wherever the buffer
+    /// comes from (fresh, or a pooled buffer full of stale values); a fresh buffer reads as zeros
+    /// before the kernel writes.
+    #[test]
+    fn filled_outputs_are_the_kernels_whatever_the_threads_and_the_buffer() {
+        let workers = Workers::new(3);
+        let shape = Shape::d2(37, 300, 3);
+        let len = 37 * 300 * 3;
+        let kernel = |r: usize, row: &mut [f32]| {
+            for (x, v) in row.iter_mut().enumerate() {
+                *v += (r * 1000 + x) as f32;
+            }
+        };
+        let want: Vec<f32> = (0..len)
+            .map(|i| ((i / (37 * 3)) * 1000 + i % (37 * 3)) as f32)
+            .collect();
+        for threads in [1, 2, 3] {
+            let par = Par {
+                threads,
+                cancel: None,
+                workers: Some(&workers),
+            };
+            let pool = Pool::default();
+            let mut inputs: [Option<Arc<Value>>; 0] = [];
+            let ctx = OpCtx {
+                params: &[],
+                inputs: &mut inputs,
+                out: ValueType::field(shape),
+                par,
+                pool: &pool,
+            };
+            let fresh = ctx.fill_out_rows(kernel).unwrap();
+            assert_eq!(fresh.shape(), shape);
+            assert_eq!(fresh.data(), &want[..], "fresh, {threads} threads");
+            // A stale buffer: an overwriting kernel replaces it all.
+            pool.give(vec![7.0; len]);
+            let reused = ctx
+                .fill_out_rows(|r, row| {
+                    row.fill(0.0);
+                    kernel(r, row);
+                })
+                .unwrap();
+            assert_eq!(reused.data(), &want[..], "pooled, {threads} threads");
+        }
+    }
+
+    #[test]
+    fn a_cancelled_fill_is_an_error_and_leaks_nothing_uninitialised() {
+        let flag = AtomicBool::new(true);
+        let workers = Workers::new(2);
+        for w in [None, Some(&workers)] {
+            let par = Par {
+                threads: 2,
+                cancel: Some(&flag),
+                workers: w,
+            };
+            let got = new_field(&par, Shape::d2(64, 64, 1), 1, |_, b| b.fill(1.0));
+            assert_eq!(got.err().map(|e| e.kind), Some(ExecErrorKind::Cancelled));
+        }
+    }
+
+    #[test]
+    fn a_field_too_large_to_allocate_is_out_of_memory() {
+        let got = new_field(&Par::SERIAL, Shape::d2(1 << 30, 1 << 30, 4), 1, |_, _| {});
+        assert_eq!(got.err().map(|e| e.kind), Some(ExecErrorKind::OutOfMemory));
+    }
 }

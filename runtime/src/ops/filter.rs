@@ -22,7 +22,7 @@ pub use blur::{blur_radii, box_blur, box_blur_axis, box_blur_reference, run_leng
 use crate::exec::ExecError;
 use crate::field::{Field, Shape, Value};
 
-use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError, rows};
+use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError};
 
 /// What a derivative with respect to a normalised coordinate is multiplied by before `strength`:
 /// 1/16, so a height range of 1 reads as a relief of 1/16 of the texture's size.
@@ -96,11 +96,10 @@ pub fn run_edges(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let strength = Params::new(ctx.params).f32();
     let src = ctx.field(0);
     let shape = src.shape();
-    let mut out = ctx.alloc_out()?;
-    let row_len = shape.row_len();
     let scale = strength * SLOPE_UNIT;
     let [w, h, d] = shape.size.map(|s| s as f32);
-    rows(&ctx.par, out.data_mut(), row_len, |row, o| {
+    // Every value is written: `along_row` visits each one.
+    let out = ctx.fill_out_rows(|row, o| {
         let rows = neighbour_rows(src, row);
         if shape.dims == 2 {
             sobel_row(o, rows, shape, w / 8.0, h / 8.0, scale);
@@ -180,9 +179,7 @@ pub fn run_convolve(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let (dims, taps, weights) = Params::new(ctx.params).kernel();
     let src = ctx.field(0);
     let shape = src.shape();
-    let mut out = ctx.alloc_out()?;
-    let row_len = shape.row_len();
-    let ch = usize::from(shape.channels);
+    let (row_len, ch) = (shape.row_len(), usize::from(shape.channels));
     let (w, h, d) = (
         shape.width() as usize,
         shape.height() as usize,
@@ -195,7 +192,7 @@ pub fn run_convolve(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let (tx, ty, tz) = (span(0), span(1), span(2));
     // Tap j of an axis of n samples reads offset (j − half) mod n.
     let offset = |j: usize, n: usize| (j as i64 - half as i64).rem_euclid(n as i64) as usize;
-    rows(&ctx.par, out.data_mut(), row_len, |row, o| {
+    let out = ctx.fill_out_rows(|row, o| {
         let (y, z) = (row % h, row / h);
         o.fill(0.0);
         for kz in 0..tz {

@@ -12,7 +12,7 @@ use crate::exec::ExecError;
 use crate::field::{Value, ValueType};
 use crate::rng::{mix32, unit_f32};
 
-use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError, rows};
+use super::def::{InferCtx, Inferred, OpCtx, Params, TypeError};
 use super::midpoint::midpoint_field;
 use super::perlin::PerlinParams;
 #[cfg(feature = "fast")]
@@ -48,12 +48,10 @@ pub fn infer_midpoint(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
 /// and independent of its neighbours (thesis §3.1.1, fig 3.1 left).
 pub fn run_white(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let seed = Params::new(ctx.params).u32();
-    let mut out = ctx.alloc_out()?;
-    let shape = out.shape();
-    let (h, row_len) = (shape.height().max(1) as usize, shape.row_len());
+    let h = ctx.out.shape.height().max(1) as usize;
     // hash3(seed, x, y, z) = mix32(x + mix32(y + mix32(z + mix32(seed)))), hoisted per row.
     let ms = mix32(seed);
-    rows(&ctx.par, out.data_mut(), row_len, |r, row| {
+    let out = ctx.fill_out_rows(|r, row| {
         let (y, z) = ((r % h) as u32, (r / h) as u32);
         let hyz = mix32(y.wrapping_add(mix32(z.wrapping_add(ms))));
         for (x, v) in row.iter_mut().enumerate() {
@@ -81,9 +79,8 @@ pub fn run_perlin(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let field = {
         // The plain reference, one sample at a time: same bits, far less code.
         let shape = ctx.out.shape;
-        let (w, h) = (shape.width() as usize, shape.height() as usize);
-        let mut field = ctx.alloc_out_for_overwrite()?;
-        rows(&ctx.par, field.data_mut(), w, |r, row| {
+        let h = shape.height() as usize;
+        ctx.fill_out_rows(|r, row| {
             for (x, v) in row.iter_mut().enumerate() {
                 *v = super::perlin_reference(
                     shape,
@@ -93,8 +90,7 @@ pub fn run_perlin(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
                     (r / h) as u32,
                 );
             }
-        })?;
-        field
+        })?
     };
     Ok(ctx.wrap(field))
 }

@@ -23,7 +23,7 @@ use crate::field::{Field, Shape};
 use crate::par::Par;
 use crate::rng::mix32;
 
-use super::def::oom;
+use super::def::{new_field, oom};
 use super::perlin::{
     MAX_OCTAVES, PerlinParams, RowPos, axis_pos, cell_coeffs, eval, fade, gradient, octave_seed,
     octave_weights, period,
@@ -94,21 +94,18 @@ impl Tables {
 /// (`perlin_field(Shape::d2(1024, 1024, 1), &PerlinParams::default(), Par::SERIAL)`).
 pub fn perlin_field(shape: Shape, params: &PerlinParams, par: Par<'_>) -> Result<Field, ExecError> {
     let shape = Shape::new(shape.dims.clamp(1, 3), shape.size, 1);
-    let mut field = Field::try_new(shape).map_err(|_| oom())?;
     match shape.dims {
-        1 => fill::<1>(&mut field, params, par)?,
-        2 => fill::<2>(&mut field, params, par)?,
-        _ => fill::<3>(&mut field, params, par)?,
+        1 => fill::<1>(shape, params, par),
+        2 => fill::<2>(shape, params, par),
+        _ => fill::<3>(shape, params, par),
     }
-    Ok(field)
 }
 
 fn fill<const D: usize>(
-    field: &mut Field,
+    shape: Shape,
     params: &PerlinParams,
     par: Par<'_>,
-) -> Result<(), ExecError> {
-    let shape = field.shape();
+) -> Result<Field, ExecError> {
     let [w, h, d] = shape.size;
     let (weight, count) = octave_weights(params);
     let tables = Tables::new(w, params.frequency, count).ok_or_else(oom)?;
@@ -117,7 +114,7 @@ fn fill<const D: usize>(
     let block_rows = rows.div_ceil(32).max(1);
     let (weight, size) = (&weight[..count], [h, d]);
     let failed = AtomicBool::new(false);
-    par.blocks(field.data_mut(), w as usize, block_rows, |first, block| {
+    let field = new_field(&par, shape, block_rows, |first, block| {
         if fill_block::<D>(&tables, params, weight, size, first, block).is_none() {
             failed.store(true, Ordering::Relaxed);
         }
@@ -125,7 +122,7 @@ fn fill<const D: usize>(
     if failed.load(Ordering::Relaxed) {
         return Err(oom());
     }
-    Ok(())
+    Ok(field)
 }
 
 /// Fills whole rows `first_row..` of the field; `None` if the gradient cache cannot be allocated.

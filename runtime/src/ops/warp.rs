@@ -156,8 +156,7 @@ pub fn run_warp(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let ch = usize::from(shape.channels);
     let reach = radius * shape.width() as f32;
     let flat = shape.dims == 1;
-    let mut out = ctx.alloc_out()?;
-    rows(&ctx.par, out.data_mut(), shape.row_len(), |row, o| {
+    let out = ctx.fill_out_rows(|row, o| {
         let (y, z) = (row % h, row / h);
         let s = Sampler::new(src, z);
         for (x, o) in o.chunks_exact_mut(ch).enumerate() {
@@ -198,8 +197,7 @@ pub fn run_displace(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     );
     let reach = strength * shape.width() as f32;
     let flat = shape.dims == 1;
-    let mut out = ctx.alloc_out()?;
-    rows(&ctx.par, out.data_mut(), shape.row_len(), |row, o| {
+    let out = ctx.fill_out_rows(|row, o| {
         let (y, z) = (row % h, row / h);
         let s = Sampler::new(src, z);
         let m = map.row(row);
@@ -256,8 +254,7 @@ pub fn run_normal_map(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
         Some(g)
     };
     let heights = owned.as_ref().unwrap_or(src);
-    let mut out = ctx.alloc_out()?;
-    rows(&ctx.par, out.data_mut(), w * 3, |row, o| {
+    let out = ctx.fill_out_rows(|row, o| {
         let (y, z) = (row % h, row / h);
         let line = |y: usize| heights.row(y % h + z * h);
         let (up, mid, down) = (line(y + h - 1), line(y), line(y + 1));

@@ -37,7 +37,7 @@ use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 
 use crate::exec::ExecError;
 use crate::field::{Field, Shape};
-use crate::ops::def::{blocks, oom, rows};
+use crate::ops::def::{new_field, oom, rows};
 use crate::par::Par;
 
 use super::buckets::{Buckets, bucket_count, bucket_extent, buffer};
@@ -428,30 +428,23 @@ pub(super) fn field(
     mode: VoronoiMode,
     par: Par<'_>,
 ) -> Result<Field, ExecError> {
-    let mut field = Field::try_new(shape).map_err(|_| oom())?;
     let grid = Grid::new(shape, mode);
     let buckets = Buckets::new(shape, grid.leaf, points).map_err(|_| oom())?;
     let failed = AtomicBool::new(false);
     let max_bits = AtomicU32::new(0);
     let w = shape.width() as usize;
-    blocks(
-        &par,
-        field.data_mut(),
-        w,
-        block_rows(shape),
-        |first_row, out| {
-            let region = grid.block_region(first_row, out.len() / w);
-            let result = Search::new(&grid, &buckets, points.len())
-                .and_then(|mut s| s.block(region, out, first_row));
-            match result {
-                // Values are ≥ +0, whose bit patterns order like the numbers.
-                Ok(m) => {
-                    max_bits.fetch_max(max(m, 0.0).to_bits(), Ordering::Relaxed);
-                }
-                Err(Oom) => failed.store(true, Ordering::Relaxed),
+    let mut field = new_field(&par, shape, block_rows(shape), |first_row, out| {
+        let region = grid.block_region(first_row, out.len() / w);
+        let result = Search::new(&grid, &buckets, points.len())
+            .and_then(|mut s| s.block(region, out, first_row));
+        match result {
+            // Values are ≥ +0, whose bit patterns order like the numbers.
+            Ok(m) => {
+                max_bits.fetch_max(max(m, 0.0).to_bits(), Ordering::Relaxed);
             }
-        },
-    )?;
+            Err(Oom) => failed.store(true, Ordering::Relaxed),
+        }
+    })?;
     if failed.load(Ordering::Relaxed) {
         return Err(oom());
     }
