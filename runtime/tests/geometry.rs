@@ -744,6 +744,43 @@ fn terrain_is_a_grid_with_heights_uvs_and_upward_normals() {
     }
 }
 
+/// A map of many blocks of rows: every vertex and index is the formula's, and the mesh is the
+/// same whatever the thread count.
+#[test]
+fn terrain_is_the_whole_grid_on_any_thread_count() {
+    let (w, h) = (300u32, 57u32);
+    let f = |x: f32, y: f32| ((x * 0.37).sin() + (y * 0.21).cos()) * 0.25 + 0.5;
+    let on = |threads: usize| {
+        let out = Executor::with_threads(threads)
+            .run_op(
+                op("terrain"),
+                &[ParamValue::Num(0.5), ParamValue::Num(GRADIENT)],
+                None,
+                vec![Some(Arc::new(Value::Field(map(w, h, f))))],
+            )
+            .unwrap();
+        let Value::Mesh(m) = out else { panic!() };
+        m
+    };
+    let one = on(1);
+    let n = w as f32;
+    for (k, p) in one.positions.iter().enumerate() {
+        let (i, j) = ((k % w as usize) as f32, (k / w as usize) as f32);
+        assert_eq!(*p, [i / n, 0.5 * f(i, j), j / n], "vertex {k}");
+        assert_eq!(one.uvs[k], [i / w as f32, j / h as f32], "uv {k}");
+    }
+    for (q, idx) in one.indices.chunks(6).enumerate() {
+        let (i, j) = (q % (w as usize - 1), q / (w as usize - 1));
+        let a = (j * w as usize + i) as u32;
+        let b = a + w;
+        assert_eq!(idx, [a, b, a + 1, a + 1, b, b + 1], "quad {q}");
+    }
+    assert_eq!(one.indices.len(), 6 * (w as usize - 1) * (h as usize - 1));
+    for threads in [2, 3] {
+        assert!(on(threads) == one, "{threads} threads");
+    }
+}
+
 #[test]
 fn a_terrain_over_the_limit_is_an_error() {
     let mut e = Encoder::new();

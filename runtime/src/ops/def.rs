@@ -492,14 +492,9 @@ where
     }
 }
 
-/// `len` new values in blocks of `block_rows` rows of `row_len`, each block zeroed (so that no
-/// uninitialised value is ever read) and then written by `kernel(first_row, block)`, on
-/// whichever thread computes it.
+/// `len` new values in blocks of `block_rows` rows of `row_len`, each block zeroed and then
+/// written by `kernel(first_row, block)` (see [`new_vec`]).
 #[cfg(feature = "fast")]
-#[allow(
-    unsafe_code,
-    reason = "blocks of uninitialised capacity are handed out once zeroed; see SAFETY"
-)]
 fn fill_new<F>(
     par: &Par<'_>,
     len: usize,
@@ -510,22 +505,48 @@ fn fill_new<F>(
 where
     F: Fn(usize, &mut [f32]) + Sync,
 {
-    use core::mem::MaybeUninit;
-    let mut data: alloc::vec::Vec<f32> = alloc::vec::Vec::new();
-    data.try_reserve_exact(len).map_err(|_| oom())?;
     let block_rows = block_rows.max(1);
     let block_len = row_len.max(1).saturating_mul(block_rows);
+    new_vec(par, len, block_len, 0.0, |i, block| {
+        kernel(i * block_rows, block)
+    })
+}
+
+/// `len` new values in blocks of `block_len`, computed in parallel: block `i` (values
+/// `i·block_len..`, the last one shorter) is filled with `zero` and then passed to
+/// `kernel(i, block)`, on whichever thread computes it. So the clearing is shared by the threads
+/// and done in cache just before the kernel writes, rather than as a serial pass over the whole
+/// buffer first (no uninitialised value is ever read). Fails on out of memory or cancellation.
+#[allow(
+    unsafe_code,
+    reason = "blocks of uninitialised capacity are handed out once initialised; see SAFETY"
+)]
+pub fn new_vec<T, F>(
+    par: &Par<'_>,
+    len: usize,
+    block_len: usize,
+    zero: T,
+    kernel: F,
+) -> Result<alloc::vec::Vec<T>, ExecError>
+where
+    T: Copy + Send + Sync,
+    F: Fn(usize, &mut [T]) + Sync,
+{
+    use core::mem::MaybeUninit;
+    let mut data: alloc::vec::Vec<T> = alloc::vec::Vec::new();
+    data.try_reserve_exact(len).map_err(|_| oom())?;
+    let block_len = block_len.max(1);
     let spare = &mut data.spare_capacity_mut()[..len];
     par.each(
         spare.chunks_mut(block_len).enumerate(),
         len.div_ceil(block_len),
         || Ok(()),
-        |_, (i, block): (usize, &mut [MaybeUninit<f32>])| {
-            block.fill(MaybeUninit::new(0.0));
+        |_, (i, block): (usize, &mut [MaybeUninit<T>])| {
+            block.fill(MaybeUninit::new(zero));
             // SAFETY: every element of `block` was initialised just above, and
-            // `MaybeUninit<f32>` has the layout of `f32`.
-            let block = unsafe { &mut *(core::ptr::from_mut(block) as *mut [f32]) };
-            kernel(i * block_rows, block);
+            // `MaybeUninit<T>` has the layout of `T`.
+            let block = unsafe { &mut *(core::ptr::from_mut(block) as *mut [T]) };
+            kernel(i, block);
             Ok::<(), ExecError>(())
         },
     )?;

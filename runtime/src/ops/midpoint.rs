@@ -37,8 +37,12 @@
 //! power-of-two sizes the raw values ([`midpoint_raw`]) agree exactly wherever the grids meet.
 //! [`midpoint_field`] then normalises: min–max to `t ∈ [0, 1]`, and `0.5 + (t − 0.5)·range`.
 //!
-//! The generation runs on one thread (it is O(n), about one `mix32` and a few multiply-adds per
-//! sample); the normalisation runs over rows in parallel. Also rejected: the classic diamond–square
+//! A level's samples depend only on samples of lower levels, so each level is computed in
+//! parallel over rows (about one `mix32` and a few multiply-adds per sample): first the rows whose
+//! y or z is at the level, into a scratch buffer (they read other rows), then the new samples of
+//! the older rows in place (they read only their own row), then the scratch rows are copied in.
+//! Every sample is the same expression of the same parents whichever thread computes it, so the
+//! field does not depend on the thread count. The normalisation runs over rows in parallel too. Also rejected: the classic diamond–square
 //! algorithm (its diamond step reads samples of the same level, so it cannot be stated per axis
 //! for arbitrary sizes and 3D, and the thesis asks for the square/cube averages).
 
@@ -157,6 +161,77 @@ fn parents_average(
     }
 }
 
+/// Bound on the new rows of one level (rows whose y or z is at that level), over all levels: in
+/// 2D the samples of a depth are midpoints of disjoint intervals of at least 2, so at most
+/// `⌈h/2⌉` rows; in 3D every row is bounded by all of them.
+fn fresh_rows(shape: Shape) -> usize {
+    let (h, d) = (shape.height() as usize, shape.depth() as usize);
+    if d <= 1 { h.div_ceil(2) } else { h * d }
+}
+
+/// Scratch bytes of a midpoint field of `shape`'s grid beyond the trees and index lists: one
+/// level's new rows and their list (validation accounts for them).
+pub fn fresh_bytes(shape: Shape) -> u64 {
+    fresh_rows(shape) as u64 * (u64::from(shape.width()) * 4 + 8)
+}
+
+/// What computing one level's samples needs.
+struct Level<'a> {
+    trees: &'a [Tree; 3],
+    dims: [usize; 2],
+    level: u8,
+    amp: f32,
+    /// `mix32` of the level's seed.
+    ms: u32,
+    /// The x indices at depth ≤ the level, and those at the level.
+    xs: &'a [u32],
+    xs_new: &'a [u32],
+}
+
+impl Level<'_> {
+    fn is_new(&self, axis: usize, i: u32) -> bool {
+        self.trees[axis].depth[i as usize] == self.level
+    }
+
+    /// The hash of row `(y, z)` that each sample's offset continues.
+    fn row_hash(&self, y: u32, z: u32) -> u32 {
+        let hz = mix32(self.trees[2].pos[z as usize].wrapping_add(self.ms));
+        mix32(self.trees[1].pos[y as usize].wrapping_add(hz))
+    }
+
+    /// The sample at `x` of row `(y, z)`: its parents' average `avg` plus its offset.
+    fn value(&self, avg: f32, x: usize, hyz: u32) -> f32 {
+        let r = unit_f32(mix32(self.trees[0].pos[x].wrapping_add(hyz))) * 2.0 - 1.0;
+        avg + r * self.amp
+    }
+
+    /// A new row `(y, z)` (y or z at the level): every sample at `xs` into `out`, reading the
+    /// field `read` (samples of lower levels only).
+    fn row(&self, read: &[f32], out: &mut [f32], y: u32, z: u32, xs: &[u32]) {
+        let (y_new, z_new) = (self.is_new(1, y), self.is_new(2, z));
+        let hyz = self.row_hash(y, z);
+        for &x in xs {
+            let x = x as usize;
+            let new = [self.trees[0].depth[x] == self.level, y_new, z_new];
+            let at = [x, y as usize, z as usize];
+            let avg = parents_average(read, self.trees, self.dims, at, new);
+            out[x] = self.value(avg, x, hyz);
+        }
+    }
+
+    /// An older row `(y, z)`: its samples whose x is at the level, from its own samples.
+    fn row_in_place(&self, row: &mut [f32], y: u32, z: u32) {
+        let hyz = self.row_hash(y, z);
+        for &x in self.xs_new {
+            let x = x as usize;
+            // The average along x alone (the row is the whole field as `parents_average` sees
+            // it: row 0 of slice 0), the same terms as in the field.
+            let avg = parents_average(row, self.trees, self.dims, [x, 0, 0], [true, false, false]);
+            row[x] = self.value(avg, x, hyz);
+        }
+    }
+}
+
 /// The displaced values before normalisation (one channel). `smoothing` below 1 (or NaN) is
 /// taken as 1.
 pub fn midpoint_raw(
@@ -180,6 +255,16 @@ pub fn midpoint_raw(
     for (l, t) in lists.iter_mut().zip([w, h, d, w]) {
         l.try_reserve_exact(t as usize).map_err(|_| oom())?;
     }
+    // A level's new rows (those whose y or z is at the level) are computed into `fresh`, then
+    // copied into place; see `level_rows`.
+    let mut fresh: Vec<f32> = Vec::new();
+    fresh
+        .try_reserve_exact(fresh_rows(shape) * w as usize)
+        .map_err(|_| oom())?;
+    let mut new_rows: Vec<(u32, u32)> = Vec::new();
+    new_rows
+        .try_reserve_exact(fresh_rows(shape))
+        .map_err(|_| oom())?;
     let data = field.data_mut();
     let root_hash = hash3(level_seed(seed, 0), 0, 0, 0);
     let mut amp = 1.0f32;
@@ -192,26 +277,68 @@ pub fn midpoint_raw(
         trees[2].up_to(level, zs);
         xs_new.clear();
         xs_new.extend(xs.iter().filter(|&&x| trees[0].depth[x as usize] == level));
-        let ms = mix32(level_seed(seed, level));
+        let lv = Level {
+            trees: &trees,
+            dims,
+            level,
+            amp,
+            ms: mix32(level_seed(seed, level)),
+            xs,
+            xs_new,
+        };
+        // A small level is not worth waking the other threads for (the values are the same).
+        let work = xs.len() * ys.len() * zs.len();
+        let par = if work < 1 << 15 {
+            Par { threads: 1, ..par }
+        } else {
+            par
+        };
+        new_rows.clear();
         for &z in zs.iter() {
-            if par.is_cancelled() {
-                return Err(crate::par::Cancelled.into());
-            }
-            let z_new = trees[2].depth[z as usize] == level;
-            let hz = mix32(trees[2].pos[z as usize].wrapping_add(ms));
             for &y in ys.iter() {
-                let y_new = trees[1].depth[y as usize] == level;
-                let hyz = mix32(trees[1].pos[y as usize].wrapping_add(hz));
-                let row = (z as usize * dims[1] + y as usize) * dims[0];
-                let xs_here = if y_new || z_new { &*xs } else { &*xs_new };
-                for &x in xs_here {
-                    let x = x as usize;
-                    let new = [trees[0].depth[x] == level, y_new, z_new];
-                    let avg = parents_average(data, &trees, dims, [x, y as usize, z as usize], new);
-                    let r = unit_f32(mix32(trees[0].pos[x].wrapping_add(hyz))) * 2.0 - 1.0;
-                    data[row + x] = avg + r * amp;
+                if lv.is_new(1, y) || lv.is_new(2, z) {
+                    new_rows.push((z, y));
                 }
             }
+        }
+        // 1. The new rows, into `fresh`: they read only samples of lower levels.
+        fresh.clear();
+        fresh.resize(new_rows.len() * dims[0], 0.0);
+        let read: &[f32] = data;
+        par.each(
+            fresh.chunks_mut(dims[0]).zip(new_rows.iter()),
+            new_rows.len(),
+            || Ok(()),
+            |_, (out, &(z, y))| {
+                lv.row(read, out, y, z, lv.xs);
+                Ok::<(), ExecError>(())
+            },
+        )?;
+        // 2. The new samples of the other rows, in place: they read only their own row's
+        // samples of lower levels.
+        let h = dims[1];
+        let old = data
+            .chunks_mut(dims[0])
+            .enumerate()
+            .map(|(r, row)| ((r / h) as u32, (r % h) as u32, row))
+            .filter(|&(z, y, _)| {
+                let (dz, dy) = (trees[2].depth[z as usize], trees[1].depth[y as usize]);
+                dz < level && dy < level
+            });
+        let old_count = ys.len() * zs.len() - new_rows.len();
+        par.each(
+            old,
+            old_count,
+            || Ok(()),
+            |_, (z, y, row)| {
+                lv.row_in_place(row, y, z);
+                Ok::<(), ExecError>(())
+            },
+        )?;
+        // 3. The new rows into place (their samples of deeper levels are still 0, as in `fresh`).
+        for (src, &(z, y)) in fresh.chunks(dims[0]).zip(new_rows.iter()) {
+            let row = (z as usize * h + y as usize) * dims[0];
+            data[row..row + dims[0]].copy_from_slice(src);
         }
     }
     Ok(field)
@@ -419,6 +546,96 @@ mod tests {
                 "midpoint {size:?}, 1 thread: {mpx:.1} Msamples/s ({:.1} ms)",
                 best * 1e3
             );
+        }
+    }
+
+    /// The level loop as it was written before it ran in parallel: one thread, in place, in
+    /// row order. The parallel one must give the same bits at any thread count.
+    #[allow(clippy::too_many_lines)]
+    fn serial_reference(
+        shape: Shape,
+        seed: u32,
+        smoothing: f32,
+        par: Par<'_>,
+    ) -> Result<Field, ExecError> {
+        let shape = Shape::new(shape.dims.clamp(1, 3), shape.size, 1);
+        let mut field = Field::try_new(shape).map_err(|_| oom())?;
+        let [w, h, d] = shape.size;
+        let smoothing = if smoothing >= 1.0 { smoothing } else { 1.0 };
+        let trees = [
+            Tree::new(w).ok_or_else(oom)?,
+            Tree::new(h).ok_or_else(oom)?,
+            Tree::new(d).ok_or_else(oom)?,
+        ];
+        let dims = [w as usize, h as usize];
+        let max_level = trees.iter().map(|t| t.max_depth).max().unwrap_or(0);
+        let mut lists: [Vec<u32>; 4] = Default::default();
+        for (l, t) in lists.iter_mut().zip([w, h, d, w]) {
+            l.try_reserve_exact(t as usize).map_err(|_| oom())?;
+        }
+        let data = field.data_mut();
+        let root_hash = hash3(level_seed(seed, 0), 0, 0, 0);
+        let mut amp = 1.0f32;
+        data[0] = (unit_f32(root_hash) * 2.0 - 1.0) * amp;
+        for level in 1..=max_level {
+            amp /= smoothing;
+            let [xs, ys, zs, xs_new] = &mut lists;
+            trees[0].up_to(level, xs);
+            trees[1].up_to(level, ys);
+            trees[2].up_to(level, zs);
+            xs_new.clear();
+            xs_new.extend(xs.iter().filter(|&&x| trees[0].depth[x as usize] == level));
+            let ms = mix32(level_seed(seed, level));
+            for &z in zs.iter() {
+                if par.is_cancelled() {
+                    return Err(crate::par::Cancelled.into());
+                }
+                let z_new = trees[2].depth[z as usize] == level;
+                let hz = mix32(trees[2].pos[z as usize].wrapping_add(ms));
+                for &y in ys.iter() {
+                    let y_new = trees[1].depth[y as usize] == level;
+                    let hyz = mix32(trees[1].pos[y as usize].wrapping_add(hz));
+                    let row = (z as usize * dims[1] + y as usize) * dims[0];
+                    let xs_here = if y_new || z_new { &*xs } else { &*xs_new };
+                    for &x in xs_here {
+                        let x = x as usize;
+                        let new = [trees[0].depth[x] == level, y_new, z_new];
+                        let avg =
+                            parents_average(data, &trees, dims, [x, y as usize, z as usize], new);
+                        let r = unit_f32(mix32(trees[0].pos[x].wrapping_add(hyz))) * 2.0 - 1.0;
+                        data[row + x] = avg + r * amp;
+                    }
+                }
+            }
+        }
+        Ok(field)
+    }
+
+    #[test]
+    fn parallel_levels_give_the_serial_bits_at_any_thread_count() {
+        let workers = crate::par::Workers::new(3);
+        for (dims, size) in [
+            (2u8, [256u32, 256, 1]),
+            (2, [300, 77, 1]),
+            (3, [48, 40, 33]),
+            (1, [70_000, 1, 1]),
+        ] {
+            let shape = Shape::new(dims, size, 1);
+            let want = serial_reference(shape, 7, 1.7, Par::SERIAL).unwrap();
+            for threads in [1, 2, 3] {
+                let par = Par {
+                    threads,
+                    cancel: None,
+                    workers: Some(&workers),
+                };
+                let got = midpoint_raw(shape, 7, 1.7, par).unwrap();
+                let same = got
+                    .data()
+                    .iter()
+                    .zip(want.data())
+                    .all(|(a, b)| a.to_bits() == b.to_bits());
+                assert!(same, "{size:?} on {threads} threads");
+            }
         }
     }
 }

@@ -38,9 +38,11 @@ pub fn infer_perlin(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
 pub fn infer_midpoint(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
     let size = ctx.size()?;
     let mut inferred = Inferred::new(ValueType::field(size), 16);
-    // The three axis trees (and the index lists of a level).
     let axes = size.size.iter().map(|&n| u64::from(n)).sum::<u64>();
-    inferred.scratch_bytes = axes * 29 + u64::from(size.width()) * 4;
+    // The three axis trees, the index lists of a level, and one level's new rows
+    // (`midpoint::fresh_bytes`).
+    inferred.scratch_bytes =
+        axes * 29 + u64::from(size.width()) * 4 + super::midpoint::fresh_bytes(size);
     Ok(inferred)
 }
 

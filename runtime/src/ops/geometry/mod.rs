@@ -73,8 +73,12 @@ pub fn infer_tunnel(ctx: &InferCtx<'_>) -> Result<Inferred, TypeError> {
     let t = ctx.input(0)?;
     require_dims(&t, ONLY_3D)?;
     // Per sample: the points of a few curves near its row.
-    let count = ctx.params.get(1).copied().unwrap_or(1.0) as u64;
-    Ok(Inferred::new(t, 16 * count.max(1)))
+    let count = ctx.params.get(1).copied().unwrap_or(1.0);
+    let radius = ctx.params.get(2).copied().unwrap_or(0.0);
+    let depth = t.shape.depth();
+    let mut inferred = Inferred::new(t, 16 * (count as u64).max(1));
+    inferred.scratch_bytes = volume::tunnel_scratch(count as u32, radius, depth);
+    Ok(inferred)
 }
 
 /// Threshold (G1): every colour channel becomes `v ≥ T ? 1 : 0`; alpha is kept.
@@ -278,5 +282,5 @@ pub fn run_terrain(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
             kind: ExecErrorKind::TooManyTriangles,
         });
     }
-    Ok(Value::Mesh(terrain(map, scale, mode)?))
+    Ok(Value::Mesh(terrain(map, scale, mode, &ctx.par)?))
 }

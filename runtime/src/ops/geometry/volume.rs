@@ -28,7 +28,7 @@ use alloc::vec::Vec;
 
 use crate::exec::ExecError;
 use crate::field::Field;
-use crate::ops::def::rows;
+use crate::ops::def::{new_vec, rows};
 use crate::par::Par;
 use crate::rng::{hash3, unit_f32};
 
@@ -150,25 +150,40 @@ const FINE: u32 = 4096;
 /// Samples of a row whose profile is built at a time (on the stack).
 const CHUNK: usize = 512;
 
-/// The points of all curves, at most `radius / 4` apart along each curve.
+/// The points of all curves, at most `radius / 4` apart along each curve. The `FINE + 1`
+/// samples of every curve are evaluated in parallel (two 1D noises and a rotation each: most of
+/// a tunnel's time on one thread), then thinned in order.
 fn tunnel_points(
     seed: u32,
     count: u32,
     frequency: f32,
     wiggle: f32,
     radius: f32,
+    par: &Par<'_>,
 ) -> Result<Vec<[f32; 3]>, ExecError> {
+    let per_curve = FINE as usize + 1;
+    let fine = new_vec(
+        par,
+        count as usize * per_curve,
+        256,
+        [0.0; 3],
+        |b, block| {
+            for (j, p) in (b * 256..).zip(block.iter_mut()) {
+                let (k, i) = ((j / per_curve) as u32, (j % per_curve) as u32);
+                *p = tunnel_curve(seed, k, frequency, wiggle, i as f32 / FINE as f32);
+            }
+        },
+    )?;
     let mut points = Vec::new();
     let spacing2 = (radius * 0.25) * (radius * 0.25);
-    for k in 0..count {
+    for curve in fine.chunks(per_curve) {
         let mut last: Option<[f32; 3]> = None;
-        for i in 0..=FINE {
-            let p = tunnel_curve(seed, k, frequency, wiggle, i as f32 / FINE as f32);
+        for (i, &p) in curve.iter().enumerate() {
             let keep = match last {
                 None => true,
                 Some(q) => {
                     let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
-                    i == FINE || d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= spacing2
+                    i == FINE as usize || d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= spacing2
                 }
             };
             if keep {
@@ -181,6 +196,15 @@ fn tunnel_points(
         }
     }
     Ok(points)
+}
+
+/// Scratch bytes of a tunnel of `count` curves of `radius` through `depth` layers: every curve's
+/// fine samples, the points kept of them (at most as many), and each layer's list of the points
+/// whose ball reaches it (a point reaches at most `2·radius·depth + 1` layers).
+pub fn tunnel_scratch(count: u32, radius: f32, depth: u32) -> u64 {
+    let fine = u64::from(count) * (u64::from(FINE) + 1);
+    let reach = libm::ceilf(2.0 * radius.clamp(0.0, 1.0) * depth as f32) as u64 + 1;
+    fine * 12 * 2 + fine * reach.min(u64::from(depth)) * 4 + u64::from(depth) * 24
 }
 
 /// Tunnel (G8): adds (`carve = false`) or subtracts the tube profile of `count` curves.
@@ -198,7 +222,7 @@ pub fn tunnel(
     if radius <= 0.0 {
         return Ok(());
     }
-    let points = tunnel_points(seed, count, frequency, wiggle, radius)?;
+    let points = tunnel_points(seed, count, frequency, wiggle, radius, par)?;
     let s = field.shape();
     let (w, h, d) = (s.width() as usize, s.height() as usize, s.depth() as usize);
     let (wf, hf, df) = (w as f32, h as f32, d as f32);
