@@ -586,7 +586,7 @@ fn gradient_fast(ctx: &mut OpCtx<'_>, lut: alloc::vec::Vec<[f32; 4]>) -> Result<
     drop(lut);
     let src = ctx.field(0);
     let ch = src.shape().channels as usize;
-    let out = ctx.fill_out_rows(|r, row| {
+    let out = ctx.push_out_rows(|r, row| {
         let input = src.row(r);
         match ch {
             1 => gradient_row(row, &intervals, |k, v| {
@@ -609,18 +609,23 @@ fn gradient_fast(ctx: &mut OpCtx<'_>, lut: alloc::vec::Vec<[f32; 4]>) -> Result<
 
 /// One row of the gradient: `lut[i] + f·(lut[i+1] − lut[i])` per grey value `v`, with
 /// `t = clamp(v)·1020`, `i = min(⌊t⌋, 1019)`, `f = t − i`. Chunks of 64 samples: first every
-/// `(i, f)` (a loop the compiler vectorises), then the table lookups. `grey(k, v)` writes the
+/// `(i, f)`, then the table lookups, pushed to the row as they are computed (so the output's
+/// memory is written once, interleaved with the work). `grey(k, v)` writes the
 /// grey values of samples `k..k + v.len()`.
 #[cfg(feature = "fast")]
 #[inline]
-fn gradient_row(out: &mut [f32], intervals: &[[[f32; 4]; 2]], grey: impl Fn(usize, &mut [f32])) {
+fn gradient_row(
+    row: &mut super::def::Push<'_, f32>,
+    intervals: &[[[f32; 4]; 2]],
+    grey: impl Fn(usize, &mut [f32]),
+) {
     const CHUNK: usize = 64;
-    for (c, out) in out.chunks_mut(4 * CHUNK).enumerate() {
-        let n = out.len() / 4;
-        let mut v = [0.0f32; CHUNK];
+    let samples = row.len() / 4;
+    let mut v = [0.0f32; CHUNK];
+    let (mut index, mut frac) = ([0i32; CHUNK], [0.0f32; CHUNK]);
+    for c in 0..samples.div_ceil(CHUNK) {
+        let n = CHUNK.min(samples - c * CHUNK);
         grey(c * CHUNK, &mut v[..n]);
-        let mut index = [0i32; CHUNK];
-        let mut frac = [0.0f32; CHUNK];
         for k in 0..CHUNK {
             let t = v[k].clamp(0.0, 1.0) * LUT_SIZE as f32;
             // `as` saturates and maps NaN to 0, like the `usize` conversion of the definition.
@@ -628,13 +633,15 @@ fn gradient_row(out: &mut [f32], intervals: &[[[f32; 4]; 2]], grey: impl Fn(usiz
             index[k] = i;
             frac[k] = t - i as f32;
         }
-        for (k, o) in out.chunks_exact_mut(4).enumerate() {
+        row.push_each(n, |k| {
             let (f, [a, d]) = (frac[k], &intervals[index[k] as usize]);
-            o[0] = a[0] + f * d[0];
-            o[1] = a[1] + f * d[1];
-            o[2] = a[2] + f * d[2];
-            o[3] = a[3] + f * d[3];
-        }
+            [
+                a[0] + f * d[0],
+                a[1] + f * d[1],
+                a[2] + f * d[2],
+                a[3] + f * d[3],
+            ]
+        });
     }
 }
 

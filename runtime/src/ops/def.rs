@@ -363,6 +363,33 @@ impl OpCtx<'_> {
         }
     }
 
+    /// A new field of the inferred output shape whose rows are pushed front to back by
+    /// `kernel(row, push)`, in parallel as [`rows`] runs them: the memory (fresh, or a reused
+    /// buffer) is written once, by the kernel, rather than cleared first; values a kernel does
+    /// not push are 0. For kernels that compute a chunk of values at a time anyway.
+    #[cfg(feature = "fast")]
+    pub fn push_out_rows<F>(&self, kernel: F) -> Result<Field, ExecError>
+    where
+        F: Fn(usize, &mut Push<'_, f32>) + Sync,
+    {
+        let shape = self.out.shape;
+        let len = usize::try_from(shape.values().ok_or_else(oom)?).map_err(|_| oom())?;
+        let row_len = shape.row_len().max(1);
+        let block_rows = crate::par::rows_per_block(row_len);
+        let data = self.pool.take(len).unwrap_or_default();
+        let data = fill_blocks(
+            &self.par,
+            data,
+            len,
+            row_len * block_rows,
+            0.0,
+            |i, block| {
+                block.rows(row_len, |r, row| kernel(i * block_rows + r, row));
+            },
+        )?;
+        Field::from_vec(shape, data).ok_or_else(oom)
+    }
+
     /// A field of the inferred output shape whose contents are unspecified (a reused buffer):
     /// only for operators that write every value, so no stale value can reach the output.
     pub fn alloc_out_for_overwrite(&self) -> Result<Field, ExecError> {
@@ -516,11 +543,7 @@ where
 /// `i·block_len..`, the last one shorter) is filled with `zero` and then passed to
 /// `kernel(i, block)`, on whichever thread computes it. So the clearing is shared by the threads
 /// and done in cache just before the kernel writes, rather than as a serial pass over the whole
-/// buffer first (no uninitialised value is ever read). Fails on out of memory or cancellation.
-#[allow(
-    unsafe_code,
-    reason = "blocks of uninitialised capacity are handed out once initialised; see SAFETY"
-)]
+/// buffer first. Fails on out of memory or cancellation.
 pub fn new_vec<T, F>(
     par: &Par<'_>,
     len: usize,
@@ -532,8 +555,120 @@ where
     T: Copy + Send + Sync,
     F: Fn(usize, &mut [T]) + Sync,
 {
-    use core::mem::MaybeUninit;
-    let mut data: alloc::vec::Vec<T> = alloc::vec::Vec::new();
+    fill_blocks(
+        par,
+        alloc::vec::Vec::new(),
+        len,
+        block_len,
+        zero,
+        |i, block| {
+            kernel(i, block.zeroed());
+        },
+    )
+}
+
+/// A block of new values written front to back: what a kernel that produces its values in
+/// order (a chunk at a time) writes through, so that the memory is written once, without being
+/// cleared first. Values never pushed read as the block's `zero`, so no value is left
+/// uninitialised whatever the kernel does.
+#[derive(Debug)]
+pub struct Push<'a, T> {
+    dst: &'a mut [core::mem::MaybeUninit<T>],
+    at: usize,
+    zero: T,
+}
+
+impl<'a, T: Copy> Push<'a, T> {
+    /// Appends `values` (those that fit).
+    #[inline]
+    pub fn push(&mut self, values: &[T]) {
+        let free = self.dst.get_mut(self.at..).unwrap_or_default();
+        let n = free.len().min(values.len());
+        for (d, v) in free[..n].iter_mut().zip(values) {
+            d.write(*v);
+        }
+        self.at += n;
+    }
+
+    /// Appends `count` groups of `C` values (those that fit), group `k` being `f(k)`: written
+    /// straight into the block, for a kernel that computes one sample's channels at a time.
+    #[inline]
+    pub fn push_each<const C: usize>(&mut self, count: usize, mut f: impl FnMut(usize) -> [T; C]) {
+        let free = self.dst.get_mut(self.at..).unwrap_or_default();
+        let n = count.min(free.len() / C.max(1));
+        for (k, d) in free[..n * C].chunks_exact_mut(C.max(1)).enumerate() {
+            for (d, v) in d.iter_mut().zip(f(k)) {
+                d.write(v);
+            }
+        }
+        self.at += n * C;
+    }
+
+    /// Values the block holds.
+    pub fn len(&self) -> usize {
+        self.dst.len()
+    }
+
+    /// Whether the block holds no values.
+    pub fn is_empty(&self) -> bool {
+        self.dst.is_empty()
+    }
+
+    /// Values pushed so far.
+    pub fn pushed(&self) -> usize {
+        self.at
+    }
+
+    /// The rest of the block as rows of `row_len` values, each pushed by `f(r, row)` through a
+    /// block of its own (so a row can neither spill into the next nor leave a gap).
+    fn rows(&mut self, row_len: usize, mut f: impl FnMut(usize, &mut Push<'_, T>)) {
+        let zero = self.zero;
+        let rest = self.dst.get_mut(self.at..).unwrap_or_default();
+        for (r, dst) in rest.chunks_mut(row_len.max(1)).enumerate() {
+            let mut row = Push { dst, at: 0, zero };
+            f(r, &mut row);
+            row.zeroed();
+        }
+        self.at = self.dst.len();
+    }
+
+    /// The whole block, its unpushed values set to `zero`.
+    #[allow(
+        unsafe_code,
+        reason = "a block of MaybeUninit viewed as initialised once every value is written"
+    )]
+    pub fn zeroed(&mut self) -> &mut [T] {
+        for d in &mut self.dst[self.at..] {
+            d.write(self.zero);
+        }
+        self.at = self.dst.len();
+        // SAFETY: every element of `dst` is initialised: `0..at` by `push` (which advances
+        // `at` only over values it wrote), the rest just above; `MaybeUninit<T>` has the
+        // layout of `T`.
+        unsafe { &mut *(core::ptr::from_mut(self.dst) as *mut [T]) }
+    }
+}
+
+/// `len` values into `data`'s memory (its values are discarded, its capacity reused), in blocks
+/// of `block_len` on `par`'s threads: block `i` is passed to `kernel(i, push)` and whatever it
+/// did not push is set to `zero`.
+#[allow(
+    unsafe_code,
+    reason = "the vector's length is set once every block is initialised; see SAFETY"
+)]
+fn fill_blocks<T, F>(
+    par: &Par<'_>,
+    mut data: alloc::vec::Vec<T>,
+    len: usize,
+    block_len: usize,
+    zero: T,
+    kernel: F,
+) -> Result<alloc::vec::Vec<T>, ExecError>
+where
+    T: Copy + Send + Sync,
+    F: Fn(usize, &mut Push<'_, T>) + Sync,
+{
+    data.clear();
     data.try_reserve_exact(len).map_err(|_| oom())?;
     let block_len = block_len.max(1);
     let spare = &mut data.spare_capacity_mut()[..len];
@@ -541,17 +676,15 @@ where
         spare.chunks_mut(block_len).enumerate(),
         len.div_ceil(block_len),
         || Ok(()),
-        |_, (i, block): (usize, &mut [MaybeUninit<T>])| {
-            block.fill(MaybeUninit::new(zero));
-            // SAFETY: every element of `block` was initialised just above, and
-            // `MaybeUninit<T>` has the layout of `T`.
-            let block = unsafe { &mut *(core::ptr::from_mut(block) as *mut [T]) };
-            kernel(i, block);
+        |_, (i, dst)| {
+            let mut block = Push { dst, at: 0, zero };
+            kernel(i, &mut block);
+            block.zeroed();
             Ok::<(), ExecError>(())
         },
     )?;
-    // SAFETY: `each` returned Ok, so it visited every block, and the blocks cover `0..len`
-    // (capacity ≥ len was reserved), so all `len` values are initialised.
+    // SAFETY: `each` returned Ok, so it visited every block and `zeroed` initialised all of
+    // it, and the blocks cover `0..len` (capacity ≥ len was reserved).
     unsafe { data.set_len(len) };
     Ok(data)
 }
@@ -687,5 +820,48 @@ mod tests {
     fn a_field_too_large_to_allocate_is_out_of_memory() {
         let got = new_field(&Par::SERIAL, Shape::d2(1 << 30, 1 << 30, 4), 1, |_, _| {});
         assert_eq!(got.err().map(|e| e.kind), Some(ExecErrorKind::OutOfMemory));
+    }
+
+    /// Rows pushed too short, too long or not at all: each row keeps its place, the missing
+    /// values are 0, and nothing spills into the next row, at any thread count and with a stale
+    /// pooled buffer.
+    #[cfg(feature = "fast")]
+    #[test]
+    fn pushed_rows_keep_their_place_whatever_the_kernel_pushes() {
+        let workers = Workers::new(2);
+        let shape = Shape::d2(5, 2000, 2);
+        for threads in [1, 2] {
+            let pool = Pool::default();
+            pool.give(vec![9.0; 5 * 2000 * 2]);
+            let mut inputs: [Option<Arc<Value>>; 0] = [];
+            let ctx = OpCtx {
+                params: &[],
+                inputs: &mut inputs,
+                out: ValueType::field(shape),
+                par: Par {
+                    threads,
+                    cancel: None,
+                    workers: Some(&workers),
+                },
+                pool: &pool,
+            };
+            for round in 0..2 {
+                let out = ctx
+                    .push_out_rows(|r, row| match r % 3 {
+                        0 => row.push(&[r as f32; 4]),
+                        1 => row.push_each(50, |k| [r as f32, k as f32]),
+                        _ => {}
+                    })
+                    .unwrap();
+                for (r, row) in out.data().chunks(10).enumerate() {
+                    let want: Vec<f32> = match r % 3 {
+                        0 => [[r as f32; 4].as_slice(), &[0.0; 6]].concat(),
+                        1 => (0..5).flat_map(|k| [r as f32, k as f32]).collect(),
+                        _ => vec![0.0; 10],
+                    };
+                    assert_eq!(row, &want[..], "row {r}, {threads} threads, round {round}");
+                }
+            }
+        }
     }
 }
