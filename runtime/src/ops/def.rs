@@ -555,7 +555,8 @@ where
     T: Copy + Send + Sync,
     F: Fn(usize, &mut [T]) + Sync,
 {
-    fill_blocks(
+    #[cfg(feature = "fast")]
+    return fill_blocks(
         par,
         alloc::vec::Vec::new(),
         len,
@@ -564,13 +565,29 @@ where
         |i, block| {
             kernel(i, block.zeroed());
         },
-    )
+    );
+    // Without `fast`, the plain loop on this thread (the same blocks, so the same values, in
+    // far less code than a parallel loop per value type).
+    #[cfg(not(feature = "fast"))]
+    {
+        let mut data = alloc::vec::Vec::new();
+        data.try_reserve_exact(len).map_err(|_| oom())?;
+        data.resize(len, zero);
+        for (i, block) in data.chunks_mut(block_len.max(1)).enumerate() {
+            if par.is_cancelled() {
+                return Err(Cancelled.into());
+            }
+            kernel(i, block);
+        }
+        Ok(data)
+    }
 }
 
 /// A block of new values written front to back: what a kernel that produces its values in
 /// order (a chunk at a time) writes through, so that the memory is written once, without being
 /// cleared first. Values never pushed read as the block's `zero`, so no value is left
 /// uninitialised whatever the kernel does.
+#[cfg(feature = "fast")]
 #[derive(Debug)]
 pub struct Push<'a, T> {
     dst: &'a mut [core::mem::MaybeUninit<T>],
@@ -578,6 +595,7 @@ pub struct Push<'a, T> {
     zero: T,
 }
 
+#[cfg(feature = "fast")]
 impl<'a, T: Copy> Push<'a, T> {
     /// Appends `values` (those that fit).
     #[inline]
@@ -652,6 +670,7 @@ impl<'a, T: Copy> Push<'a, T> {
 /// `len` values into `data`'s memory (its values are discarded, its capacity reused), in blocks
 /// of `block_len` on `par`'s threads: block `i` is passed to `kernel(i, push)` and whatever it
 /// did not push is set to `zero`.
+#[cfg(feature = "fast")]
 #[allow(
     unsafe_code,
     reason = "the vector's length is set once every block is initialised; see SAFETY"

@@ -37,8 +37,8 @@
 //! power-of-two sizes the raw values ([`midpoint_raw`]) agree exactly wherever the grids meet.
 //! [`midpoint_field`] then normalises: min–max to `t ∈ [0, 1]`, and `0.5 + (t − 0.5)·range`.
 //!
-//! A level's samples depend only on samples of lower levels, so each level is computed in
-//! parallel over rows (about one `mix32` and a few multiply-adds per sample): first the rows whose
+//! A level's samples depend only on samples of lower levels, so (with `fast`) each level is
+//! computed in parallel over rows (about one `mix32` and a few multiply-adds per sample): first the rows whose
 //! y or z is at the level, into a scratch buffer (they read other rows), then the new samples of
 //! the older rows in place (they read only their own row), then the scratch rows are copied in.
 //! Every sample is the same expression of the same parents whichever thread computes it, so the
@@ -172,10 +172,15 @@ fn fresh_rows(shape: Shape) -> usize {
 /// Scratch bytes of a midpoint field of `shape`'s grid beyond the trees and index lists: one
 /// level's new rows and their list (validation accounts for them).
 pub fn fresh_bytes(shape: Shape) -> u64 {
-    fresh_rows(shape) as u64 * (u64::from(shape.width()) * 4 + 8)
+    if cfg!(feature = "fast") {
+        fresh_rows(shape) as u64 * (u64::from(shape.width()) * 4 + 8)
+    } else {
+        0
+    }
 }
 
 /// What computing one level's samples needs.
+#[cfg(feature = "fast")]
 struct Level<'a> {
     trees: &'a [Tree; 3],
     dims: [usize; 2],
@@ -188,6 +193,7 @@ struct Level<'a> {
     xs_new: &'a [u32],
 }
 
+#[cfg(feature = "fast")]
 impl Level<'_> {
     fn is_new(&self, axis: usize, i: u32) -> bool {
         self.trees[axis].depth[i as usize] == self.level
@@ -233,8 +239,83 @@ impl Level<'_> {
 }
 
 /// The displaced values before normalisation (one channel). `smoothing` below 1 (or NaN) is
-/// taken as 1.
+/// taken as 1. With `fast`, each level in parallel; without it, on one thread in place (the
+/// same values: a test compares them).
 pub fn midpoint_raw(
+    shape: Shape,
+    seed: u32,
+    smoothing: f32,
+    par: Par<'_>,
+) -> Result<Field, ExecError> {
+    #[cfg(feature = "fast")]
+    return midpoint_raw_parallel(shape, seed, smoothing, par);
+    #[cfg(not(feature = "fast"))]
+    midpoint_raw_serial(shape, seed, smoothing, par)
+}
+
+/// [`midpoint_raw`] level by level on one thread, in place, in row order.
+#[cfg(any(test, not(feature = "fast")))]
+fn midpoint_raw_serial(
+    shape: Shape,
+    seed: u32,
+    smoothing: f32,
+    par: Par<'_>,
+) -> Result<Field, ExecError> {
+    let shape = Shape::new(shape.dims.clamp(1, 3), shape.size, 1);
+    let mut field = Field::try_new(shape).map_err(|_| oom())?;
+    let [w, h, d] = shape.size;
+    let smoothing = if smoothing >= 1.0 { smoothing } else { 1.0 };
+    let trees = [
+        Tree::new(w).ok_or_else(oom)?,
+        Tree::new(h).ok_or_else(oom)?,
+        Tree::new(d).ok_or_else(oom)?,
+    ];
+    let dims = [w as usize, h as usize];
+    let max_level = trees.iter().map(|t| t.max_depth).max().unwrap_or(0);
+    let mut lists: [Vec<u32>; 4] = Default::default();
+    for (l, t) in lists.iter_mut().zip([w, h, d, w]) {
+        l.try_reserve_exact(t as usize).map_err(|_| oom())?;
+    }
+    let data = field.data_mut();
+    let root_hash = hash3(level_seed(seed, 0), 0, 0, 0);
+    let mut amp = 1.0f32;
+    data[0] = (unit_f32(root_hash) * 2.0 - 1.0) * amp;
+    for level in 1..=max_level {
+        amp /= smoothing;
+        let [xs, ys, zs, xs_new] = &mut lists;
+        trees[0].up_to(level, xs);
+        trees[1].up_to(level, ys);
+        trees[2].up_to(level, zs);
+        xs_new.clear();
+        xs_new.extend(xs.iter().filter(|&&x| trees[0].depth[x as usize] == level));
+        let ms = mix32(level_seed(seed, level));
+        for &z in zs.iter() {
+            if par.is_cancelled() {
+                return Err(crate::par::Cancelled.into());
+            }
+            let z_new = trees[2].depth[z as usize] == level;
+            let hz = mix32(trees[2].pos[z as usize].wrapping_add(ms));
+            for &y in ys.iter() {
+                let y_new = trees[1].depth[y as usize] == level;
+                let hyz = mix32(trees[1].pos[y as usize].wrapping_add(hz));
+                let row = (z as usize * dims[1] + y as usize) * dims[0];
+                let xs_here = if y_new || z_new { &*xs } else { &*xs_new };
+                for &x in xs_here {
+                    let x = x as usize;
+                    let new = [trees[0].depth[x] == level, y_new, z_new];
+                    let avg = parents_average(data, &trees, dims, [x, y as usize, z as usize], new);
+                    let r = unit_f32(mix32(trees[0].pos[x].wrapping_add(hyz))) * 2.0 - 1.0;
+                    data[row + x] = avg + r * amp;
+                }
+            }
+        }
+    }
+    Ok(field)
+}
+
+/// [`midpoint_raw`] with each level computed over rows on `par`'s threads.
+#[cfg(feature = "fast")]
+fn midpoint_raw_parallel(
     shape: Shape,
     seed: u32,
     smoothing: f32,
@@ -549,68 +630,7 @@ mod tests {
         }
     }
 
-    /// The level loop as it was written before it ran in parallel: one thread, in place, in
-    /// row order. The parallel one must give the same bits at any thread count.
-    #[allow(clippy::too_many_lines)]
-    fn serial_reference(
-        shape: Shape,
-        seed: u32,
-        smoothing: f32,
-        par: Par<'_>,
-    ) -> Result<Field, ExecError> {
-        let shape = Shape::new(shape.dims.clamp(1, 3), shape.size, 1);
-        let mut field = Field::try_new(shape).map_err(|_| oom())?;
-        let [w, h, d] = shape.size;
-        let smoothing = if smoothing >= 1.0 { smoothing } else { 1.0 };
-        let trees = [
-            Tree::new(w).ok_or_else(oom)?,
-            Tree::new(h).ok_or_else(oom)?,
-            Tree::new(d).ok_or_else(oom)?,
-        ];
-        let dims = [w as usize, h as usize];
-        let max_level = trees.iter().map(|t| t.max_depth).max().unwrap_or(0);
-        let mut lists: [Vec<u32>; 4] = Default::default();
-        for (l, t) in lists.iter_mut().zip([w, h, d, w]) {
-            l.try_reserve_exact(t as usize).map_err(|_| oom())?;
-        }
-        let data = field.data_mut();
-        let root_hash = hash3(level_seed(seed, 0), 0, 0, 0);
-        let mut amp = 1.0f32;
-        data[0] = (unit_f32(root_hash) * 2.0 - 1.0) * amp;
-        for level in 1..=max_level {
-            amp /= smoothing;
-            let [xs, ys, zs, xs_new] = &mut lists;
-            trees[0].up_to(level, xs);
-            trees[1].up_to(level, ys);
-            trees[2].up_to(level, zs);
-            xs_new.clear();
-            xs_new.extend(xs.iter().filter(|&&x| trees[0].depth[x as usize] == level));
-            let ms = mix32(level_seed(seed, level));
-            for &z in zs.iter() {
-                if par.is_cancelled() {
-                    return Err(crate::par::Cancelled.into());
-                }
-                let z_new = trees[2].depth[z as usize] == level;
-                let hz = mix32(trees[2].pos[z as usize].wrapping_add(ms));
-                for &y in ys.iter() {
-                    let y_new = trees[1].depth[y as usize] == level;
-                    let hyz = mix32(trees[1].pos[y as usize].wrapping_add(hz));
-                    let row = (z as usize * dims[1] + y as usize) * dims[0];
-                    let xs_here = if y_new || z_new { &*xs } else { &*xs_new };
-                    for &x in xs_here {
-                        let x = x as usize;
-                        let new = [trees[0].depth[x] == level, y_new, z_new];
-                        let avg =
-                            parents_average(data, &trees, dims, [x, y as usize, z as usize], new);
-                        let r = unit_f32(mix32(trees[0].pos[x].wrapping_add(hyz))) * 2.0 - 1.0;
-                        data[row + x] = avg + r * amp;
-                    }
-                }
-            }
-        }
-        Ok(field)
-    }
-
+    #[cfg(feature = "fast")]
     #[test]
     fn parallel_levels_give_the_serial_bits_at_any_thread_count() {
         let workers = crate::par::Workers::new(3);
@@ -621,7 +641,7 @@ mod tests {
             (1, [70_000, 1, 1]),
         ] {
             let shape = Shape::new(dims, size, 1);
-            let want = serial_reference(shape, 7, 1.7, Par::SERIAL).unwrap();
+            let want = midpoint_raw_serial(shape, 7, 1.7, Par::SERIAL).unwrap();
             for threads in [1, 2, 3] {
                 let par = Par {
                     threads,

@@ -203,7 +203,8 @@ fn tunnel_points(
 /// whose ball reaches it (a point reaches at most `2·radius·depth + 1` layers).
 pub fn tunnel_scratch(count: u32, radius: f32, depth: u32) -> u64 {
     let fine = u64::from(count) * (u64::from(FINE) + 1);
-    let reach = libm::ceilf(2.0 * radius.clamp(0.0, 1.0) * depth as f32) as u64 + 1;
+    // `as` truncates (and saturates): + 2 covers the rounding up.
+    let reach = (2.0 * radius.clamp(0.0, 1.0) * depth as f32) as u64 + 2;
     fine * 12 * 2 + fine * reach.min(u64::from(depth)) * 4 + u64::from(depth) * 24
 }
 
