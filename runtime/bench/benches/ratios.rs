@@ -42,9 +42,9 @@ use std::time::Instant;
 use grotto_runtime::encode::ParamValue;
 use grotto_runtime::{Field, Shape, Value, ops};
 use grotto_runtime_bench::{
-    Call, Memcpy, SHARPEN_3X3, blur_radius, case_inputs, check_harness, cube, executor, field_of,
-    input_field, load, per_sample_cases, run_program, samples, sky_program, square,
-    texture_program,
+    Call, Memcpy, SHARPEN_3X3, blur_radius, case_inputs, check_harness, compute_on_threads, cube,
+    executor, field_of, input_field, load, per_sample_cases, run_program, samples, sky_program,
+    square, texture_program,
 };
 
 #[path = "../common/peers.rs"]
@@ -249,6 +249,22 @@ fn peer_noise(name: &str, n: u32, f: impl Fn(usize) -> Vec<f32> + 'static) -> Pe
 }
 
 /// A copy of the bytes of a field of `shape` into a preallocated buffer.
+/// Pure computation in an operator's blocks on `threads` persistent threads (1024² values).
+fn compute_threads(name: &str, threads: usize) -> Pending {
+    let mut out = vec![0.0f32; 1024 * 1024];
+    Case::pending(
+        name,
+        threads,
+        1024 * 1024,
+        Box::new(move || {
+            let start = Stamp::now();
+            compute_on_threads(&mut out, threads);
+            start.elapsed()
+        }),
+        Box::new(|| None),
+    )
+}
+
 /// memcpy of a field of `shape` in an operator's blocks on `threads` persistent threads.
 fn memcpy_threads(name: &str, shape: Shape, threads: usize) -> Pending {
     let mut m = Memcpy::new(shape);
@@ -424,6 +440,20 @@ impl Plan {
     }
 }
 
+/// The machine's CPU time counters (Linux `/proc/stat`, all CPUs): `(steal, total)` in ticks.
+/// Steal is time the hypervisor gave this virtual machine's CPUs to someone else: while it
+/// grows, a two-thread case is not running on two whole cores.
+fn cpu_ticks() -> Option<(u64, u64)> {
+    let stat = std::fs::read_to_string("/proc/stat").ok()?;
+    let line = stat.lines().find(|l| l.starts_with("cpu "))?;
+    let ticks: Vec<u64> = line
+        .split_whitespace()
+        .skip(1)
+        .filter_map(|t| t.parse().ok())
+        .collect();
+    Some((*ticks.get(7)?, ticks.iter().take(8).sum()))
+}
+
 /// The 1-minute load average (Linux), to tell whether other work shared the machine.
 fn load_average() -> Option<f64> {
     std::fs::read_to_string("/proc/loadavg")
@@ -517,6 +547,17 @@ fn plan() -> Plan {
         "memcpy rgba in an operator's blocks: 2 threads vs 1 (no target: the memory-bound ceiling)",
         copy1,
         copy2,
+        0.0,
+    );
+    if let Some(r) = p.ratios.last_mut() {
+        r.threads = true;
+    }
+    let compute1 = p.add(compute_threads("compute-only loop t1", 1));
+    let compute2 = p.add(compute_threads("compute-only loop t2", 2));
+    p.ratio(
+        "a compute-only loop: 2 threads vs 1 (no target: the compute-bound ceiling)",
+        compute1,
+        compute2,
         0.0,
     );
     if let Some(r) = p.ratios.last_mut() {
@@ -710,6 +751,7 @@ fn plan() -> Plan {
 
 fn main() {
     let load_before = load_average();
+    let ticks_before = cpu_ticks();
     // `cargo bench` passes `--bench` (and criterion-style flags): the first number is ROUNDS.
     // Without `--bench` (`cargo test --benches`) one round only checks that every case runs.
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -765,6 +807,7 @@ fn main() {
     }
     let elapsed = start.elapsed().as_secs_f64();
     let load_after = load_average();
+    let ticks_after = cpu_ticks();
 
     println!(
         "Measured by `ratios` in one run: {rounds} interleaved rounds over {} cases ({elapsed:.0} s), \
@@ -778,6 +821,13 @@ fn main() {
         show(load_before),
         show(load_after)
     );
+    if let (Some((s0, t0)), Some((s1, t1))) = (ticks_before, ticks_after) {
+        let steal = 100.0 * s1.saturating_sub(s0) as f64 / t1.saturating_sub(t0).max(1) as f64;
+        println!(
+            "Steal time during the run: {steal:.1} % of all CPU time (time the hypervisor gave \
+             these CPUs to other machines; above about 1 % the two-thread ratios are pessimistic)."
+        );
+    }
     if cpu_time {
         println!(
             "One-thread cases are timed by the thread's CPU clock (`--cpu-time`); two-thread \
