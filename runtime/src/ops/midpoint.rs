@@ -417,10 +417,22 @@ fn midpoint_raw_parallel(
             },
         )?;
         // 3. The new rows into place (their samples of deeper levels are still 0, as in `fresh`).
-        for (src, &(z, y)) in fresh.chunks(dims[0]).zip(new_rows.iter()) {
-            let row = (z as usize * h + y as usize) * dims[0];
-            data[row..row + dims[0]].copy_from_slice(src);
-        }
+        // `new_rows` is in row order, like the rows of `data`.
+        let targets = data
+            .chunks_mut(dims[0])
+            .enumerate()
+            .filter(|&(r, _)| lv.is_new(1, (r % h) as u32) || lv.is_new(2, (r / h) as u32))
+            .filter(|&(r, _)| trees[1].depth[r % h] <= level && trees[2].depth[r / h] <= level)
+            .map(|(_, row)| row);
+        par.each(
+            targets.zip(fresh.chunks(dims[0])),
+            new_rows.len(),
+            || Ok(()),
+            |_, (row, src)| {
+                row.copy_from_slice(src);
+                Ok::<(), ExecError>(())
+            },
+        )?;
     }
     Ok(field)
 }
@@ -435,12 +447,7 @@ pub fn midpoint_field(
     par: Par<'_>,
 ) -> Result<Field, ExecError> {
     let mut field = midpoint_raw(shape, seed, smoothing, par)?;
-    let (lo, hi) = field
-        .data()
-        .iter()
-        .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
-            (lo.min(v), hi.max(v))
-        });
+    let (lo, hi) = min_max(field.data(), &par)?;
     let span = hi - lo;
     let row_len = field.shape().row_len();
     rows(&par, field.data_mut(), row_len, |_, row| {
@@ -450,6 +457,48 @@ pub fn midpoint_field(
         }
     })?;
     Ok(field)
+}
+
+/// The smallest and largest value of `data` (finite, as the raw values are): with `fast`, per
+/// block on `par`'s threads and then combined (min and max do not depend on the order).
+fn min_max(data: &[f32], par: &Par<'_>) -> Result<(f32, f32), ExecError> {
+    let fold = |d: &[f32]| {
+        d.iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            })
+    };
+    #[cfg(feature = "fast")]
+    {
+        use core::sync::atomic::{AtomicU32, Ordering};
+        // Float bits mapped to integers of the same order (negative values reversed).
+        let key = |v: f32| {
+            let b = v.to_bits();
+            if b >> 31 == 1 { !b } else { b | 1 << 31 }
+        };
+        let unkey = |k: u32| f32::from_bits(if k >> 31 == 1 { k & !(1 << 31) } else { !k });
+        let (lo, hi) = (
+            AtomicU32::new(key(f32::INFINITY)),
+            AtomicU32::new(key(f32::NEG_INFINITY)),
+        );
+        par.each(
+            data.chunks(1 << 16),
+            data.len().div_ceil(1 << 16),
+            || Ok(()),
+            |_, d| {
+                let (l, h) = fold(d);
+                lo.fetch_min(key(l), Ordering::Relaxed);
+                hi.fetch_max(key(h), Ordering::Relaxed);
+                Ok::<(), ExecError>(())
+            },
+        )?;
+        Ok((unkey(lo.into_inner()), unkey(hi.into_inner())))
+    }
+    #[cfg(not(feature = "fast"))]
+    {
+        let _ = par;
+        Ok(fold(data))
+    }
 }
 
 #[cfg(test)]
@@ -656,6 +705,28 @@ mod tests {
                     .all(|(a, b)| a.to_bits() == b.to_bits());
                 assert!(same, "{size:?} on {threads} threads");
             }
+        }
+    }
+
+    #[test]
+    fn min_and_max_are_the_folds_whatever_the_threads() {
+        let workers = crate::par::Workers::new(2);
+        let par = Par {
+            threads: 2,
+            cancel: None,
+            workers: Some(&workers),
+        };
+        let data: Vec<f32> = (0..300_000u32)
+            .map(|i| (unit_f32(mix32(i)) - 0.6) * 3.0)
+            .collect();
+        for d in [&data[..], &data[..1], &data[..0], &data[70_000..200_000]] {
+            let want = d
+                .iter()
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
+                    (lo.min(v), hi.max(v))
+                });
+            assert_eq!(min_max(d, &par).unwrap(), want);
+            assert_eq!(min_max(d, &Par::SERIAL).unwrap(), want);
         }
     }
 }
