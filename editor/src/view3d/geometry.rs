@@ -5,6 +5,7 @@
 use grotto_runtime::Field;
 use grotto_runtime::field::Mesh;
 use grotto_runtime::ops::{NormalMode, terrain};
+use grotto_runtime::par::Par;
 
 /// Height of a height map's 1.0 in the units of its grid (the grid spans [0, 1) along its
 /// longer side): a map in [0, 1] becomes a relief a quarter as high as it is wide.
@@ -61,7 +62,7 @@ pub fn lumpy_ball(n: usize) -> Option<Mesh> {
         max_triangles: 1 << 22,
         max_vertices: 1 << 22,
     };
-    extract(&job, &grotto_runtime::par::Par::SERIAL).ok()
+    extract(&job, &Par::SERIAL).ok()
 }
 
 /// A UV sphere of radius ½ around (½, ½, ½) with `2·stacks·slices` triangles, counter-clockwise
@@ -110,7 +111,7 @@ pub fn height_map_mesh(field: &Field, height_scale: f32) -> Result<Mesh, MeshErr
             height: s.height(),
         });
     }
-    terrain(field, height_scale, NormalMode::Gradient).map_err(|_| MeshError::Build)
+    terrain(field, height_scale, NormalMode::Gradient, &Par::SERIAL).map_err(|_| MeshError::Build)
 }
 
 #[cfg(test)]

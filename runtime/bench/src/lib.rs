@@ -316,7 +316,7 @@ impl Memcpy {
     }
 }
 
-/// A loop that only computes: every value of a 1024² grey field is a 64-step polynomial of its
+/// A loop that only computes: every value of a 1024² grey field is a 16-step polynomial of its
 /// position (vectorised multiply-adds, no table, no input), on `threads` of the persistent
 /// worker threads in an operator's blocks. What two threads can gain on compute-bound work on
 /// this machine at the moment it runs (on a shared host the second core is not always a whole
@@ -332,7 +332,7 @@ pub fn compute_on_threads(out: &mut [f32], threads: usize) -> f32 {
         for (x, v) in row.iter_mut().enumerate() {
             let t = (x as f32 + r as f32 * 0.25) * 1e-3;
             let mut acc = t;
-            for k in 0..64 {
+            for k in 0..16 {
                 acc = acc * 0.999 + t * (k as f32 * 1e-3);
             }
             *v = acc;
