@@ -248,52 +248,43 @@ fn peer_noise(name: &str, n: u32, f: impl Fn(usize) -> Vec<f32> + 'static) -> Pe
     })
 }
 
-/// A copy of the bytes of a field of `shape` into a preallocated buffer.
-/// Pure computation in an operator's blocks on `threads` persistent threads (1024² values).
-fn compute_threads(name: &str, threads: usize) -> Pending {
-    let mut out = vec![0.0f32; 1024 * 1024];
+/// A case that times `run` on `threads` threads, on data it made beforehand.
+fn timed(name: &str, threads: usize, samples: u64, mut run: impl FnMut() + 'static) -> Pending {
     Case::pending(
         name,
         threads,
-        1024 * 1024,
+        samples,
         Box::new(move || {
             let start = Stamp::now();
-            compute_on_threads(&mut out, threads);
+            run();
             start.elapsed()
         }),
         Box::new(|| None),
     )
+}
+
+/// Pure computation in an operator's blocks on `threads` persistent threads (1024² values).
+fn compute_threads(name: &str, threads: usize) -> Pending {
+    let mut out = vec![0.0f32; 1024 * 1024];
+    timed(name, threads, 1024 * 1024, move || {
+        compute_on_threads(&mut out, threads);
+    })
 }
 
 /// memcpy of a field of `shape` in an operator's blocks on `threads` persistent threads.
 fn memcpy_threads(name: &str, shape: Shape, threads: usize) -> Pending {
     let mut m = Memcpy::new(shape);
-    Case::pending(
-        name,
-        threads,
-        samples(shape),
-        Box::new(move || {
-            let start = Stamp::now();
-            m.run_on_threads(threads);
-            start.elapsed()
-        }),
-        Box::new(|| None),
-    )
+    timed(name, threads, samples(shape), move || {
+        m.run_on_threads(threads);
+    })
 }
 
+/// A copy of the bytes of a field of `shape` into a preallocated buffer.
 fn memcpy(name: &str, shape: Shape) -> Pending {
     let mut m = Memcpy::new(shape);
-    Case::pending(
-        name,
-        1,
-        samples(shape),
-        Box::new(move || {
-            let start = Stamp::now();
-            m.run();
-            start.elapsed()
-        }),
-        Box::new(|| None),
-    )
+    timed(name, 1, samples(shape), move || {
+        m.run();
+    })
 }
 
 /// A whole program (loaded once, outside the timing).

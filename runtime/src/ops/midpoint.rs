@@ -253,14 +253,22 @@ pub fn midpoint_raw(
     midpoint_raw_serial(shape, seed, smoothing, par)
 }
 
-/// [`midpoint_raw`] level by level on one thread, in place, in row order.
-#[cfg(any(test, not(feature = "fast")))]
-fn midpoint_raw_serial(
-    shape: Shape,
-    seed: u32,
+/// What both level loops start from.
+struct Start {
+    /// One channel of the field's grid: zeros but for sample 0, the root: its offset alone.
+    field: Field,
+    trees: [Tree; 3],
+    /// Width and height.
+    dims: [usize; 2],
+    /// The deepest level of any axis.
+    max_level: u8,
+    /// The index lists of a level (see [`level_lists`]), reserved.
+    lists: [Vec<u32>; 4],
+    /// The smoothing factor, at least 1.
     smoothing: f32,
-    par: Par<'_>,
-) -> Result<Field, ExecError> {
+}
+
+fn start(shape: Shape, seed: u32, smoothing: f32) -> Result<Start, ExecError> {
     let shape = Shape::new(shape.dims.clamp(1, 3), shape.size, 1);
     let mut field = Field::try_new(shape).map_err(|_| oom())?;
     let [w, h, d] = shape.size;
@@ -276,18 +284,50 @@ fn midpoint_raw_serial(
     for (l, t) in lists.iter_mut().zip([w, h, d, w]) {
         l.try_reserve_exact(t as usize).map_err(|_| oom())?;
     }
-    let data = field.data_mut();
     let root_hash = hash3(level_seed(seed, 0), 0, 0, 0);
+    field.data_mut()[0] = (unit_f32(root_hash) * 2.0 - 1.0) * 1.0;
+    Ok(Start {
+        field,
+        trees,
+        dims,
+        max_level,
+        lists,
+        smoothing,
+    })
+}
+
+/// `lists` = the x, y and z indices at depth ≤ `level`, and the x indices at `level`.
+fn level_lists(trees: &[Tree; 3], level: u8, lists: &mut [Vec<u32>; 4]) {
+    let [xs, ys, zs, xs_new] = lists;
+    trees[0].up_to(level, xs);
+    trees[1].up_to(level, ys);
+    trees[2].up_to(level, zs);
+    xs_new.clear();
+    xs_new.extend(xs.iter().filter(|&&x| trees[0].depth[x as usize] == level));
+}
+
+/// [`midpoint_raw`] level by level on one thread, in place, in row order.
+#[cfg(any(test, not(feature = "fast")))]
+fn midpoint_raw_serial(
+    shape: Shape,
+    seed: u32,
+    smoothing: f32,
+    par: Par<'_>,
+) -> Result<Field, ExecError> {
+    let Start {
+        mut field,
+        trees,
+        dims,
+        max_level,
+        mut lists,
+        smoothing,
+    } = start(shape, seed, smoothing)?;
+    let data = field.data_mut();
     let mut amp = 1.0f32;
-    data[0] = (unit_f32(root_hash) * 2.0 - 1.0) * amp;
     for level in 1..=max_level {
         amp /= smoothing;
+        level_lists(&trees, level, &mut lists);
         let [xs, ys, zs, xs_new] = &mut lists;
-        trees[0].up_to(level, xs);
-        trees[1].up_to(level, ys);
-        trees[2].up_to(level, zs);
-        xs_new.clear();
-        xs_new.extend(xs.iter().filter(|&&x| trees[0].depth[x as usize] == level));
         let ms = mix32(level_seed(seed, level));
         for &z in zs.iter() {
             if par.is_cancelled() {
@@ -321,43 +361,31 @@ fn midpoint_raw_parallel(
     smoothing: f32,
     par: Par<'_>,
 ) -> Result<Field, ExecError> {
-    let shape = Shape::new(shape.dims.clamp(1, 3), shape.size, 1);
-    let mut field = Field::try_new(shape).map_err(|_| oom())?;
-    let [w, h, d] = shape.size;
-    let smoothing = if smoothing >= 1.0 { smoothing } else { 1.0 };
-    let trees = [
-        Tree::new(w).ok_or_else(oom)?,
-        Tree::new(h).ok_or_else(oom)?,
-        Tree::new(d).ok_or_else(oom)?,
-    ];
-    let dims = [w as usize, h as usize];
-    let max_level = trees.iter().map(|t| t.max_depth).max().unwrap_or(0);
-    let mut lists: [Vec<u32>; 4] = Default::default();
-    for (l, t) in lists.iter_mut().zip([w, h, d, w]) {
-        l.try_reserve_exact(t as usize).map_err(|_| oom())?;
-    }
+    let Start {
+        mut field,
+        trees,
+        dims,
+        max_level,
+        mut lists,
+        smoothing,
+    } = start(shape, seed, smoothing)?;
+    let shape = field.shape();
     // A level's new rows (those whose y or z is at the level) are computed into `fresh`, then
-    // copied into place; see `level_rows`.
+    // copied into place.
     let mut fresh: Vec<f32> = Vec::new();
     fresh
-        .try_reserve_exact(fresh_rows(shape) * w as usize)
+        .try_reserve_exact(fresh_rows(shape) * dims[0])
         .map_err(|_| oom())?;
     let mut new_rows: Vec<(u32, u32)> = Vec::new();
     new_rows
         .try_reserve_exact(fresh_rows(shape))
         .map_err(|_| oom())?;
     let data = field.data_mut();
-    let root_hash = hash3(level_seed(seed, 0), 0, 0, 0);
     let mut amp = 1.0f32;
-    data[0] = (unit_f32(root_hash) * 2.0 - 1.0) * amp;
     for level in 1..=max_level {
         amp /= smoothing;
+        level_lists(&trees, level, &mut lists);
         let [xs, ys, zs, xs_new] = &mut lists;
-        trees[0].up_to(level, xs);
-        trees[1].up_to(level, ys);
-        trees[2].up_to(level, zs);
-        xs_new.clear();
-        xs_new.extend(xs.iter().filter(|&&x| trees[0].depth[x as usize] == level));
         let lv = Level {
             trees: &trees,
             dims,
