@@ -299,8 +299,7 @@ impl OpCtx<'_> {
     /// reused buffer is cleared).
     pub fn alloc_out(&self) -> Result<Field, ExecError> {
         let shape = self.out.shape;
-        let len = usize::try_from(shape.values().ok_or_else(oom)?).map_err(|_| oom())?;
-        match self.pool.take(len) {
+        match self.pool.take(values_of(shape)?) {
             Some(mut data) => {
                 data.fill(0.0);
                 Field::from_vec(shape, data).ok_or_else(oom)
@@ -346,8 +345,7 @@ impl OpCtx<'_> {
         F: Fn(usize, &mut [f32]) + Sync,
     {
         let shape = self.out.shape;
-        let len = usize::try_from(shape.values().ok_or_else(oom)?).map_err(|_| oom())?;
-        match self.pool.take(len) {
+        match self.pool.take(values_of(shape)?) {
             Some(data) => {
                 let mut out = Field::from_vec(shape, data).ok_or_else(oom)?;
                 blocks(
@@ -373,7 +371,7 @@ impl OpCtx<'_> {
         F: Fn(usize, &mut Push<'_, f32>) + Sync,
     {
         let shape = self.out.shape;
-        let len = usize::try_from(shape.values().ok_or_else(oom)?).map_err(|_| oom())?;
+        let len = values_of(shape)?;
         let row_len = shape.row_len().max(1);
         let block_rows = crate::par::rows_per_block(row_len);
         let data = self.pool.take(len).unwrap_or_default();
@@ -394,8 +392,7 @@ impl OpCtx<'_> {
     /// only for operators that write every value, so no stale value can reach the output.
     pub fn alloc_out_for_overwrite(&self) -> Result<Field, ExecError> {
         let shape = self.out.shape;
-        let len = usize::try_from(shape.values().ok_or_else(oom)?).map_err(|_| oom())?;
-        match self.pool.take(len) {
+        match self.pool.take(values_of(shape)?) {
             Some(data) => Field::from_vec(shape, data).ok_or_else(oom),
             None => Field::try_new(shape).map_err(|_| oom()),
         }
@@ -507,8 +504,11 @@ where
 {
     #[cfg(feature = "fast")]
     {
-        let len = usize::try_from(shape.values().ok_or_else(oom)?).map_err(|_| oom())?;
-        let data = fill_new(par, len, shape.row_len(), block_rows, kernel)?;
+        let block_rows = block_rows.max(1);
+        let block_len = shape.row_len().max(1).saturating_mul(block_rows);
+        let data = new_vec(par, values_of(shape)?, block_len, 0.0, |i, block| {
+            kernel(i * block_rows, block);
+        })?;
         Field::from_vec(shape, data).ok_or_else(oom)
     }
     #[cfg(not(feature = "fast"))]
@@ -519,24 +519,9 @@ where
     }
 }
 
-/// `len` new values in blocks of `block_rows` rows of `row_len`, each block zeroed and then
-/// written by `kernel(first_row, block)` (see [`new_vec`]).
-#[cfg(feature = "fast")]
-fn fill_new<F>(
-    par: &Par<'_>,
-    len: usize,
-    row_len: usize,
-    block_rows: usize,
-    kernel: F,
-) -> Result<alloc::vec::Vec<f32>, ExecError>
-where
-    F: Fn(usize, &mut [f32]) + Sync,
-{
-    let block_rows = block_rows.max(1);
-    let block_len = row_len.max(1).saturating_mul(block_rows);
-    new_vec(par, len, block_len, 0.0, |i, block| {
-        kernel(i * block_rows, block)
-    })
+/// The number of values of a field of `shape`, or out of memory if it does not fit `usize`.
+fn values_of(shape: Shape) -> Result<usize, ExecError> {
+    usize::try_from(shape.values().ok_or_else(oom)?).map_err(|_| oom())
 }
 
 /// `len` new values in blocks of `block_len`, computed in parallel: block `i` (values
@@ -630,11 +615,6 @@ impl<'a, T: Copy> Push<'a, T> {
     /// Whether the block holds no values.
     pub fn is_empty(&self) -> bool {
         self.dst.is_empty()
-    }
-
-    /// Values pushed so far.
-    pub fn pushed(&self) -> usize {
-        self.at
     }
 
     /// The rest of the block as rows of `row_len` values, each pushed by `f(r, row)` through a
@@ -821,7 +801,7 @@ mod tests {
     }
 
     #[test]
-    fn a_cancelled_fill_is_an_error_and_leaks_nothing_uninitialised() {
+    fn a_cancelled_fill_is_an_error() {
         let flag = AtomicBool::new(true);
         let workers = Workers::new(2);
         for w in [None, Some(&workers)] {

@@ -211,12 +211,13 @@ impl Level<'_> {
         avg + r * self.amp
     }
 
-    /// A new row `(y, z)` (y or z at the level): every sample at `xs` into `out`, reading the
-    /// field `read` (samples of lower levels only).
-    fn row(&self, read: &[f32], out: &mut [f32], y: u32, z: u32, xs: &[u32]) {
+    /// A new row `(y, z)` (y or z at the level) into `out`: every sample at `xs`, reading the
+    /// field `read` (samples of lower levels only), and 0 for the samples of deeper levels.
+    fn row(&self, read: &[f32], out: &mut [f32], y: u32, z: u32) {
         let (y_new, z_new) = (self.is_new(1, y), self.is_new(2, z));
         let hyz = self.row_hash(y, z);
-        for &x in xs {
+        out.fill(0.0);
+        for &x in self.xs {
             let x = x as usize;
             let new = [self.trees[0].depth[x] == self.level, y_new, z_new];
             let at = [x, y as usize, z as usize];
@@ -376,7 +377,7 @@ fn midpoint_raw_parallel(
     fresh
         .try_reserve_exact(fresh_rows(shape) * dims[0])
         .map_err(|_| oom())?;
-    let mut new_rows: Vec<(u32, u32)> = Vec::new();
+    let mut new_rows: Vec<usize> = Vec::new();
     new_rows
         .try_reserve_exact(fresh_rows(shape))
         .map_err(|_| oom())?;
@@ -402,55 +403,49 @@ fn midpoint_raw_parallel(
         } else {
             par
         };
+        // Which rows this level touches: `Some(true)` for a new row (y or z at the level),
+        // `Some(false)` for an older row (both below it), `None` for rows of deeper levels.
+        let h = dims[1];
+        let kind = |r: usize| {
+            let (dy, dz) = (trees[1].depth[r % h], trees[2].depth[r / h]);
+            (dy <= level && dz <= level).then_some(dy == level || dz == level)
+        };
         new_rows.clear();
-        for &z in zs.iter() {
-            for &y in ys.iter() {
-                if lv.is_new(1, y) || lv.is_new(2, z) {
-                    new_rows.push((z, y));
-                }
-            }
-        }
-        // 1. The new rows, into `fresh`: they read only samples of lower levels.
-        fresh.clear();
+        new_rows.extend((0..data.len() / dims[0]).filter(|&r| kind(r) == Some(true)));
+        // 1. The new rows, into `fresh` (each row clears its own): they read only samples of
+        // lower levels. `resize` writes only where `fresh` grows.
         fresh.resize(new_rows.len() * dims[0], 0.0);
         let read: &[f32] = data;
         par.each(
             fresh.chunks_mut(dims[0]).zip(new_rows.iter()),
             new_rows.len(),
             || Ok(()),
-            |_, (out, &(z, y))| {
-                lv.row(read, out, y, z, lv.xs);
+            |_, (out, &r)| {
+                lv.row(read, out, (r % h) as u32, (r / h) as u32);
                 Ok::<(), ExecError>(())
             },
         )?;
-        // 2. The new samples of the other rows, in place: they read only their own row's
+        // 2. The new samples of the older rows, in place: they read only their own row's
         // samples of lower levels.
-        let h = dims[1];
         let old = data
             .chunks_mut(dims[0])
             .enumerate()
-            .map(|(r, row)| ((r / h) as u32, (r % h) as u32, row))
-            .filter(|&(z, y, _)| {
-                let (dz, dy) = (trees[2].depth[z as usize], trees[1].depth[y as usize]);
-                dz < level && dy < level
-            });
+            .filter(|&(r, _)| kind(r) == Some(false));
         let old_count = ys.len() * zs.len() - new_rows.len();
         par.each(
             old,
             old_count,
             || Ok(()),
-            |_, (z, y, row)| {
-                lv.row_in_place(row, y, z);
+            |_, (r, row)| {
+                lv.row_in_place(row, (r % h) as u32, (r / h) as u32);
                 Ok::<(), ExecError>(())
             },
         )?;
-        // 3. The new rows into place (their samples of deeper levels are still 0, as in `fresh`).
-        // `new_rows` is in row order, like the rows of `data`.
+        // 3. The new rows into place (`new_rows` is in row order, like the rows of `data`).
         let targets = data
             .chunks_mut(dims[0])
             .enumerate()
-            .filter(|&(r, _)| lv.is_new(1, (r % h) as u32) || lv.is_new(2, (r / h) as u32))
-            .filter(|&(r, _)| trees[1].depth[r % h] <= level && trees[2].depth[r / h] <= level)
+            .filter(|&(r, _)| kind(r) == Some(true))
             .map(|(_, row)| row);
         par.each(
             targets.zip(fresh.chunks(dims[0])),

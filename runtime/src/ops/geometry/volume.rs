@@ -174,7 +174,11 @@ fn tunnel_points(
             }
         },
     )?;
+    // At most every fine sample is kept.
     let mut points = Vec::new();
+    points
+        .try_reserve_exact(fine.len())
+        .map_err(|_| super::super::def::oom())?;
     let spacing2 = (radius * 0.25) * (radius * 0.25);
     for curve in fine.chunks(per_curve) {
         let mut last: Option<[f32; 3]> = None;
@@ -187,9 +191,6 @@ fn tunnel_points(
                 }
             };
             if keep {
-                points
-                    .try_reserve(1)
-                    .map_err(|_| super::super::def::oom())?;
                 points.push(p);
                 last = Some(p);
             }
@@ -199,13 +200,15 @@ fn tunnel_points(
 }
 
 /// Scratch bytes of a tunnel of `count` curves of `radius` through `depth` layers: every curve's
-/// fine samples, the points kept of them (at most as many), and each layer's list of the points
-/// whose ball reaches it (a point reaches at most `2·radius·depth + 1` layers).
+/// fine samples, the points kept of them (at most as many, reserved exactly), and each layer's
+/// list of the points whose ball reaches it (a point reaches at most `2·radius·depth + 1`
+/// layers; a list grows by doubling from 4, so it holds at most twice its length plus 4).
 pub fn tunnel_scratch(count: u32, radius: f32, depth: u32) -> u64 {
     let fine = u64::from(count) * (u64::from(FINE) + 1);
     // `as` truncates (and saturates): + 2 covers the rounding up.
     let reach = (2.0 * radius.clamp(0.0, 1.0) * depth as f32) as u64 + 2;
-    fine * 12 * 2 + fine * reach.min(u64::from(depth)) * 4 + u64::from(depth) * 24
+    let entries = fine * reach.min(u64::from(depth));
+    fine * 12 * 2 + 2 * entries * 4 + u64::from(depth) * (24 + 16)
 }
 
 /// Tunnel (G8): adds (`carve = false`) or subtracts the tube profile of `count` curves.
