@@ -49,13 +49,19 @@
 //!   interleaved to hide the addition latency.
 //! * A 3D pass runs x, then z writing its rows in (z, y) order so that the z lines of each y form
 //!   one contiguous plane (parallel over y), then y reading that order back (parallel over z).
+//! * The y loops load every input of a step (centres, sums, entering and leaving rows) before
+//!   they store any output. Rows of 1024 grey samples are exactly 4 KiB apart, and a load from
+//!   one row after a store to the same offset of another waits for the store to retire (4K
+//!   aliasing): storing first cost 15–40 % of the grey pass. The order of the arithmetic is
+//!   unchanged, so the results are too.
 //!
 //! Measured on one thread at 1024² (a timing program calling [`box_blur_axis`], best of 40, a
 //! copy of the same image timed alternately): for r = 1…64 every pass runs at 53–91 % of the
 //! copy's speed (grey x 56–60 %, grey y 61–74 %, RGBA x 87–91 %, RGBA y 53–72 %). At the largest
 //! radius, r = 256 = n/4, the y pass reads the 2r + 1 rows of its wrapped start window twice (once
 //! to start, once when the window comes round again) and the x pass spends more on its larger
-//! column buffer: 47–50 % there.
+//! column buffer: 47–50 % there. The whole operator (both passes fused, `fused.rs`) on a 1024²
+//! grey field runs at 51–63 % of a copy of its bytes for r = 1…64 (`runtime/BENCHMARKS.md`).
 //!
 //! # Rejected alternatives
 //!
@@ -70,6 +76,12 @@
 //!   than a row defeat the hardware prefetcher; 25 % slower at 1024² RGBA.
 //! * Gathering each run's initial sum from the rows the previous run reads anyway (no second read
 //!   of the window): bit-identical, but the extra accumulator made the pass slower.
+//! * Software prefetch in the y loops (of the rows entering the window): the hardware prefetcher
+//!   already follows those streams, and the extra instructions made the pass slower. (The grey x
+//!   pass does prefetch: its next group of rows is a stream the hardware cannot see coming while
+//!   the transposes run, see `blur_sse2`.)
+//! * Offsetting the centre and sum rows from the ring rows by a few cache lines on top of the
+//!   padded ring stride (`fused.rs`): 1–3 %, within the noise of the machine.
 
 use alloc::vec::Vec;
 
@@ -359,10 +371,14 @@ fn vertical_run(
                 &row(i + 1 + n - r)[cols.clone()],
             );
             for (j, a) in acc.iter_mut().enumerate() {
-                o0[j] = c[j] + *a * k;
-                *a += p0[j] - m0[j];
-                o1[j] = c[j] + *a * k;
-                *a += p1[j] - m1[j];
+                // Every load before any store: the rows are whole rows apart (often a multiple
+                // of 4 KiB), and a load issued after a store to the same offset of another row
+                // is taken for one that depends on it (4K aliasing) and waits.
+                let (cj, s0, a0, b0, a1, b1) = (c[j], *a, p0[j], m0[j], p1[j], m1[j]);
+                let s1 = s0 + (a0 - b0);
+                o0[j] = cj + s0 * k;
+                o1[j] = cj + s1 * k;
+                *a = s1 + (a1 - b1);
             }
             i += 2;
         }
@@ -373,8 +389,9 @@ fn vertical_run(
             for ((((o, a), p), m), c) in
                 o.iter_mut().zip(acc.iter_mut()).zip(plus).zip(minus).zip(c)
             {
-                *o = *c + *a * k;
-                *a += *p - *m;
+                let (cj, s0, p, m) = (*c, *a, *p, *m);
+                *o = cj + s0 * k;
+                *a = s0 + (p - m);
             }
         }
         c0 = cols.end;
@@ -399,7 +416,7 @@ fn x_pass(src: &Field, dst: &mut Field, r: usize, par: Par<'_>) -> Result<(), Ca
         || Ok(XScratch::default()),
         |xs, first, rows| {
             let input = &src[first * row_len..first * row_len + rows.len()];
-            x_rows_any(input, rows, w, ch, r, xs);
+            x_rows_any(input, rows, row_len, w, ch, r, xs);
         },
     )
 }
@@ -436,54 +453,70 @@ impl XScratch {
 }
 
 /// `dst` = whole rows of `src` (`w` samples of `ch` channels each) blurred along x with radius
-/// `r`, or copied for `r = 0`.
+/// `r`, or copied for `r = 0`. Row `i` of `dst` starts at `i·stride` (`stride ≥ w·ch`; the values
+/// between rows are left alone), so that a ring of rows can be laid out off the 4 KiB grid.
 pub(super) fn x_rows_any(
     src: &[f32],
     dst: &mut [f32],
+    stride: usize,
     w: usize,
     ch: usize,
     r: usize,
     xs: &mut XScratch,
 ) {
+    let row_len = w * ch;
     if r == 0 {
-        dst.copy_from_slice(src);
+        for (d, s) in dst_rows(dst, stride, row_len).zip(src.chunks_exact(row_len)) {
+            d.copy_from_slice(s);
+        }
         return;
     }
     match ch {
-        1 => x_rows_grey(src, dst, w, r, xs),
-        2 => x_rows::<2>(src, dst, w, r),
-        3 => x_rows::<3>(src, dst, w, r),
-        _ => x_rows::<4>(src, dst, w, r),
+        1 => x_rows_grey(src, dst, stride, w, r, xs),
+        2 => x_rows::<2>(src, dst, stride, w, r),
+        3 => x_rows::<3>(src, dst, stride, w, r),
+        _ => x_rows::<4>(src, dst, stride, w, r),
     }
 }
 
+/// The rows of `row_len` values of a buffer whose rows start every `stride` values.
+fn dst_rows(dst: &mut [f32], stride: usize, row_len: usize) -> impl Iterator<Item = &mut [f32]> {
+    dst.chunks_mut(stride.max(row_len).max(1))
+        .filter_map(move |row| row.get_mut(..row_len))
+}
+
 /// Grey rows: eight at a time through SSE2 where available, the rest interleaved four by four.
-fn x_rows_grey(src: &[f32], dst: &mut [f32], w: usize, r: usize, xs: &mut XScratch) {
+fn x_rows_grey(src: &[f32], dst: &mut [f32], stride: usize, w: usize, r: usize, xs: &mut XScratch) {
     #[cfg(target_arch = "x86_64")]
-    let done = super::blur_sse2::x_rows_grey8(src, dst, w, r, run_length(r), &mut xs.cols);
+    let done = super::blur_sse2::x_rows_grey8(src, dst, stride, w, r, run_length(r), &mut xs.cols);
     #[cfg(not(target_arch = "x86_64"))]
     let done = {
         let _ = xs;
         0
     };
-    x_rows::<1>(&src[done * w..], &mut dst[done * w..], w, r);
+    let rest = dst.get_mut(done * stride..).unwrap_or_default();
+    x_rows::<1>(&src[done * w..], rest, stride, w, r);
 }
 
 /// Rows of `CH`-channel samples: four rows interleaved (independent running sums hide the
 /// latency of the additions), then the remaining rows one by one.
-fn x_rows<const CH: usize>(src: &[f32], dst: &mut [f32], w: usize, r: usize) {
+fn x_rows<const CH: usize>(src: &[f32], dst: &mut [f32], stride: usize, w: usize, r: usize) {
     let row_len = w * CH;
-    let mut src_rows = src.chunks_exact(4 * row_len);
-    let mut dst_rows = dst.chunks_exact_mut(4 * row_len);
-    for (s, d) in (&mut src_rows).zip(&mut dst_rows) {
-        let s: [&[f32]; 4] = core::array::from_fn(|g| &s[g * row_len..(g + 1) * row_len]);
-        let mut it = d.chunks_exact_mut(row_len);
-        let d: [&mut [f32]; 4] = core::array::from_fn(|_| it.next().unwrap_or_default());
-        x_group::<CH, 4>(s, d, w, r);
-    }
-    let rest = src_rows.remainder().chunks_exact(row_len);
-    for (s, d) in rest.zip(dst_rows.into_remainder().chunks_exact_mut(row_len)) {
-        x_group::<CH, 1>([s], [d], w, r);
+    let mut rows = src
+        .chunks_exact(row_len)
+        .zip(dst_rows(dst, stride, row_len));
+    loop {
+        match core::array::from_fn::<_, 4, _>(|_| rows.next()) {
+            [Some(a), Some(b), Some(c), Some(d)] => {
+                x_group::<CH, 4>([a.0, b.0, c.0, d.0], [a.1, b.1, c.1, d.1], w, r);
+            }
+            rest => {
+                for (s, d) in rest.into_iter().flatten() {
+                    x_group::<CH, 1>([s], [d], w, r);
+                }
+                return;
+            }
+        }
     }
 }
 
@@ -646,6 +679,9 @@ mod tests {
             (Shape::d2(96, 20, 3), 0.02, 3),
             (Shape::d2(300, 70, 4), 0.2, 1),
             (Shape::d2(9, 5, 1), 0.25, 2),
+            // Grey rows shorter than the SSE2 kernel's window of wrapped columns (w < r + 5).
+            (Shape::d2(5, 24, 1), 0.4, 2),
+            (Shape::d2(7, 16, 1), 0.45, 1),
             (Shape::new(1, [500, 1, 1], 1), 0.1, 2),
             (Shape::new(1, [77, 1, 1], 4), 0.25, 1),
             (Shape::new(3, [24, 16, 20], 1), 0.1, 1),

@@ -9,7 +9,12 @@
 //! checks it.
 //!
 //! Portable Rust compiled the transposes to scalar moves (1.2 Gpx/s at 1024², a third of a copy);
-//! with these intrinsics the pass runs at 57–61 % of a copy for r ≤ 64. `unsafe` is confined to
+//! with these intrinsics the pass runs at 57–61 % of a copy for r ≤ 64. Three details are worth
+//! about a fifth of the pass together: while a group is blurred, the next group's rows (the
+//! 32 KiB after it) are prefetched two cache lines per tile, since the hardware prefetcher sees
+//! only the current group's eight streams; the wrapped columns of `t` are filled by two block
+//! copies, not a modulo per column; and the destination is split into its eight rows once per
+//! group, so the stores index plain slices. `unsafe` is confined to
 //! this module: the call into the `#[target_feature]` function (sound because SSE2 is part of the
 //! x86_64 baseline) and the unaligned 4-float loads and stores on bounds-checked slices (setting
 //! lanes one by one compiled to two 8-byte moves and a shuffle per load, 7–11 % slower).
@@ -17,9 +22,9 @@
 
 use alloc::vec::Vec;
 use core::arch::x86_64::{
-    __m128, _mm_add_ps, _mm_cvtss_f32, _mm_loadu_ps, _mm_movehl_ps, _mm_movelh_ps, _mm_mul_ps,
-    _mm_set1_ps, _mm_setr_ps, _mm_setzero_ps, _mm_shuffle_ps, _mm_storeu_ps, _mm_sub_ps,
-    _mm_unpackhi_ps, _mm_unpacklo_ps,
+    __m128, _MM_HINT_T1, _mm_add_ps, _mm_cvtss_f32, _mm_loadu_ps, _mm_movehl_ps, _mm_movelh_ps,
+    _mm_mul_ps, _mm_prefetch, _mm_set1_ps, _mm_setr_ps, _mm_setzero_ps, _mm_shuffle_ps,
+    _mm_storeu_ps, _mm_sub_ps, _mm_unpackhi_ps, _mm_unpacklo_ps,
 };
 
 /// Rows per group: two vectors of four.
@@ -70,13 +75,14 @@ fn zero() -> __m128 {
     unsafe { _mm_setzero_ps() }
 }
 
-/// Blurs the leading groups of eight rows of `src` (rows of `w` values) into `dst` along x with
-/// radius `r` and runs of `run` samples (a multiple of 8), using `cols` as its buffer. Returns how
-/// many rows it did: a multiple of 8, or 0 if the buffer could not be allocated (the caller does
-/// the rest).
+/// Blurs the leading groups of eight rows of `src` (rows of `w` values) into `dst` (rows every
+/// `stride ≥ w` values) along x with radius `r` and runs of `run` samples (a multiple of 8),
+/// using `cols` as its buffer. Returns how many rows it did: a multiple of 8, or 0 if the buffer
+/// could not be allocated (the caller does the rest).
 pub fn x_rows_grey8(
     src: &[f32],
     dst: &mut [f32],
+    stride: usize,
     w: usize,
     r: usize,
     run: usize,
@@ -84,30 +90,37 @@ pub fn x_rows_grey8(
 ) -> usize {
     // SAFETY: `x_rows_grey8_sse2` only needs SSE2, which every x86_64 CPU has (it is part of the
     // target's baseline features, so this module is never compiled for a CPU without it).
-    unsafe { x_rows_grey8_sse2(src, dst, w, r, run, cols) }
+    unsafe { x_rows_grey8_sse2(src, dst, stride, w, r, run, cols) }
 }
 
 #[target_feature(enable = "sse2")]
 fn x_rows_grey8_sse2(
     src: &[f32],
     dst: &mut [f32],
+    stride: usize,
     w: usize,
     r: usize,
     run: usize,
     cols: &mut Columns,
 ) -> usize {
-    let groups = (dst.len() / w.max(1)).min(src.len() / w.max(1)) / G;
+    let stride = stride.max(w);
+    // Rows of `dst`: the last one needs only `w` values.
+    let dst_rows = match dst.len().checked_sub(w) {
+        Some(rest) => rest / stride + 1,
+        None => 0,
+    };
+    let groups = dst_rows.min(src.len() / w.max(1)) / G;
     if groups == 0 || !cols.reserve(w, r) {
         return 0;
     }
     let t = &mut cols.0[..Columns::len_for(w, r)];
-    for (s, d) in src
-        .chunks_exact(G * w)
-        .zip(dst.chunks_exact_mut(G * w))
-        .take(groups)
-    {
+    for (gi, s) in src.chunks_exact(G * w).take(groups).enumerate() {
         fill(t, s, w, r);
-        blur_group(t, d, w, r, run);
+        let start = gi * G * stride;
+        let d = &mut dst[start..start + (G - 1) * stride + w];
+        // The next eight rows follow these in memory.
+        let next = s.as_ptr().wrapping_add(G * w).cast::<i8>();
+        blur_group(t, d, stride, w, r, run, next);
     }
     groups * G
 }
@@ -142,16 +155,40 @@ fn fill(t: &mut [Column], src: &[f32], w: usize, r: usize) {
             _mm_setr_ps(v(4), v(5), v(6), v(7)),
         );
     }
-    for i in (0..r).chain(r + w..t.len()) {
+    // The wrapped columns: `t[i] = t[i + w]` before the row, `t[i] = t[i − w]` after it while
+    // that is within the row (always the `r` columns the sums need, as `r < w`). The remainder,
+    // read only by the lanes of a last tile past the row's end, is wrapped with a division.
+    t.copy_within(w..w + r, 0);
+    let after = (t.len() - r - w).min(w);
+    t.copy_within(r..r + after, r + w);
+    for i in r + w + after..t.len() {
         t[i] = t[r + (i + w - r) % w];
     }
 }
 
 /// The running sums of eight rows: runs of `run` samples, four samples per step.
 #[target_feature(enable = "sse2")]
-fn blur_group(t: &[Column], dst: &mut [f32], w: usize, r: usize, run: usize) {
+fn blur_group(
+    t: &[Column],
+    dst: &mut [f32],
+    stride: usize,
+    w: usize,
+    r: usize,
+    run: usize,
+    next: *const i8,
+) {
+    let mut ahead = 0usize;
+    let ahead_end = G * w * 4;
     let k = _mm_set1_ps(1.0 / (2 * r + 1) as f32);
     let win = 2 * r + 1;
+    // The eight output rows (`dst` holds seven strides and one row).
+    let mut rest = dst;
+    let mut rows: [&mut [f32]; G] = core::array::from_fn(|g| {
+        let at = if g + 1 < G { stride } else { w }.min(rest.len());
+        let (row, tail) = core::mem::take(&mut rest).split_at_mut(at);
+        rest = tail;
+        row.get_mut(..w).unwrap_or_default()
+    });
     let mut b0 = 0;
     while b0 < w {
         let b1 = (b0 + run).min(w);
@@ -172,17 +209,23 @@ fn blur_group(t: &[Column], dst: &mut [f32], w: usize, r: usize, run: usize) {
                 s0 = _mm_add_ps(s0, _mm_sub_ps(plus[i].0, minus[i].0));
                 s1 = _mm_add_ps(s1, _mm_sub_ps(plus[i].1, minus[i].1));
             }
+            if ahead < ahead_end {
+                _mm_prefetch::<_MM_HINT_T1>(next.wrapping_add(ahead));
+                _mm_prefetch::<_MM_HINT_T1>(next.wrapping_add(ahead + 64));
+                ahead += 128;
+            }
             let a = transpose(o0[0], o0[1], o0[2], o0[3]);
             let b = transpose(o1[0], o1[1], o1[2], o1[3]);
+            let (top, bottom) = rows.split_at_mut(4);
             if x + 4 <= b1 {
                 for g in 0..4 {
-                    store(&mut dst[g * w + x..g * w + x + 4], a[g]);
-                    store(&mut dst[(g + 4) * w + x..(g + 4) * w + x + 4], b[g]);
+                    store(&mut top[g][x..x + 4], a[g]);
+                    store(&mut bottom[g][x..x + 4], b[g]);
                 }
             } else {
                 for g in 0..4 {
-                    store_part(&mut dst[g * w + x..g * w + b1], a[g]);
-                    store_part(&mut dst[(g + 4) * w + x..(g + 4) * w + b1], b[g]);
+                    store_part(&mut top[g][x..b1], a[g]);
+                    store_part(&mut bottom[g][x..b1], b[g]);
                 }
             }
             x += 4;
