@@ -530,6 +530,11 @@ fn plan() -> Plan {
     // Blur, one pass, the whole operator, against memcpy of the same bytes.
     let memcpy_grey = p.add(memcpy("memcpy grey (4 MiB)", grey));
     let memcpy_rgba = p.add(memcpy("memcpy rgba (16 MiB)", rgba));
+    // A 1024² grey copy (8 MiB of source and destination) fits this machine's L3, which it
+    // shares with other machines: its time swings 3× between runs. The 2048² grey field has the
+    // RGBA field's bytes and is compared with a copy that is always in main memory.
+    let grey_big = square(2 * N, 1);
+    let memcpy_grey_big = p.add(memcpy("memcpy grey 2048² (16 MiB)", grey_big));
     // What two threads can gain on a loop that only moves memory: the ceiling of every
     // memory-bound operator's two-thread ratio on this machine.
     let copy1 = p.add(memcpy_threads("memcpy rgba in blocks t1", rgba, 1));
@@ -554,12 +559,18 @@ fn plan() -> Plan {
     if let Some(r) = p.ratios.last_mut() {
         r.threads = true;
     }
-    for (shape, copy, name) in [(grey, memcpy_grey, "grey"), (rgba, memcpy_rgba, "rgba")] {
+    for (shape, copy, name, radii) in [
+        (grey, memcpy_grey, "grey", &[1, 4, 16, 64][..]),
+        (rgba, memcpy_rgba, "rgba", &[1, 4, 16, 64]),
+        // (The radius parameter has 255 steps up to a quarter of the size, about 1/1020 each: 1 px
+        // does not exist at 2048².)
+        (grey_big, memcpy_grey_big, "grey 2048²", &[4, 16, 64]),
+    ] {
         let field = input_field(shape, 1);
-        for px in [1, 4, 16, 64] {
+        for &px in radii {
             let call = || {
                 Call::new("blur")
-                    .num("radius", blur_radius(px, N))
+                    .num("radius", blur_radius(px, shape.width()))
                     .num("passes", 1.0)
             };
             let make = |t| {

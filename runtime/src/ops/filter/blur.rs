@@ -82,6 +82,11 @@
 //!   the transposes run, see `blur_sse2`.)
 //! * Offsetting the centre and sum rows from the ring rows by a few cache lines on top of the
 //!   padded ring stride (`fused.rs`): 1–3 %, within the noise of the machine.
+//! * An AVX grey x pass (each column of eight rows one 8-lane vector, in-lane 4×4 transposes, a
+//!   row pair per load and insert; bit-identical to SSE2, tested): a third fewer instructions,
+//!   yet 10–20 % slower on the AMD Zen 3 this was measured on (0.46–0.48 against 0.38–0.41 ns per
+//!   sample at 128²–512², x pass alone, three interleaved A/B runs), and it needs a run-time CPU
+//!   check. Raw-pointer stores instead of bounds-checked row slices in the SSE2 kernel: no change.
 
 use alloc::vec::Vec;
 
