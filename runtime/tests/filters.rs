@@ -143,6 +143,91 @@ fn convolve_with_a_delta_is_a_wrapped_shift() {
     assert!(right || left);
 }
 
+/// The convolution sample by sample, as its documentation defines it: a sum from 0 of
+/// `w_q · in[I + o_q]` (wrapped) over the nonzero weights in kernel order (x fastest), tap `j` of
+/// an axis at offset `j − (taps − 1)/2`, alpha of RGBA kept.
+fn convolve_by_definition(src: &Field, dims: u8, taps: u8, weights: &[f32]) -> Field {
+    let shape = src.shape();
+    let half = i64::from(taps / 2);
+    let span = |axis: u8| if axis < dims { i64::from(taps) } else { 1 };
+    let (tx, ty, tz) = (span(0), span(1), span(2));
+    field(shape, |x, y, z, c| {
+        if shape.channels == 4 && c == 3 {
+            return src.at(x as i64, y as i64, z as i64, c);
+        }
+        let mut sum = 0.0f32;
+        for kz in 0..tz {
+            for ky in 0..ty {
+                for kx in 0..tx {
+                    let wq = weights[((kz * ty + ky) * tx + kx) as usize];
+                    if wq == 0.0 {
+                        continue;
+                    }
+                    let off = |k: i64, t: i64| if t > 1 { k - half } else { 0 };
+                    let v = src.at(
+                        x as i64 + off(kx, tx),
+                        y as i64 + off(ky, ty),
+                        z as i64 + off(kz, tz),
+                        c,
+                    );
+                    sum += wq * v;
+                }
+            }
+        }
+        sum
+    })
+}
+
+#[test]
+fn convolve_equals_its_definition_bit_for_bit() {
+    // Rows of every length modulo the kernel's chunk of 32 values, rows shorter than a chunk and
+    // than the kernel (offsets wrapping more than once), every channel count, 1D to 3D kernels.
+    let cases: &[(Shape, u8, u8)] = &[
+        (Shape::d2(64, 40, 4), 2, 3),
+        (Shape::d2(37, 29, 1), 2, 5),
+        (Shape::d2(13, 9, 3), 2, 7),
+        (Shape::d2(3, 5, 2), 2, 7),
+        (Shape::d2(1, 6, 1), 2, 3),
+        (Shape::new(1, [100, 1, 1], 4), 1, 7),
+        (Shape::new(1, [2, 1, 1], 1), 1, 5),
+        (Shape::new(3, [9, 7, 6], 1), 3, 3),
+        (Shape::new(3, [5, 4, 11], 4), 3, 5),
+        (Shape::new(3, [17, 6, 5], 2), 3, 3),
+    ];
+    let def = &op("convolve").params[0];
+    for (i, &(shape, dims, taps)) in cases.iter().enumerate() {
+        let n = usize::from(taps).pow(u32::from(dims));
+        // Weights of both signs with some zeros (skipped), through the codec's quantisation.
+        let raw: Vec<f32> = (0..n)
+            .map(|q| match (q * 7 + i) % 5 {
+                0 => 0.0,
+                k => (k as f32 - 2.5) * 0.37,
+            })
+            .collect();
+        let kernel = [P::Kernel {
+            dims,
+            taps,
+            weights: &raw,
+        }];
+        let lanes = grotto_runtime::encode::quantise(def, &kernel[0]).unwrap();
+        assert_eq!(lanes.len(), 2 + n, "case {i}: dims, taps, then the weights");
+        let src = noise(shape, 60 + i as u32);
+        let want = convolve_by_definition(&src, dims, taps, &lanes[2..]);
+        for threads in [1, 3] {
+            let got = run("convolve", &kernel, &[&src], threads);
+            let same = got
+                .data()
+                .iter()
+                .zip(want.data())
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(
+                same,
+                "case {i} {shape:?} dims {dims} taps {taps} threads {threads}"
+            );
+        }
+    }
+}
+
 #[test]
 fn warps_of_radius_zero_are_the_identity_and_a_constant_map_shifts() {
     let shape = Shape::d2(32, 32, 3);

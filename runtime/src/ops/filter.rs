@@ -175,48 +175,55 @@ fn keep_alpha(o: &mut [f32], src: &[f32], shape: Shape) {
 /// with wrap and no clamping. The kernel has `taps` samples per axis (odd, so it is centred),
 /// weights x fastest, and tap `j` of an axis reads offset `j − (taps − 1)/2`. The sum starts at 0
 /// and adds `w_q · v` in kernel order, skipping zero weights. Cost: taps^dims per sample.
+///
+/// The values of a row are computed [`CONVOLVE_CHUNK`] at a time, every tap added into the chunk
+/// in turn, so the sums and the pieces of input they read stay in the first-level cache (the same
+/// operations per value in the same order as tap by tap over whole rows, which kept a 16 KiB
+/// RGBA row of sums and three input rows in flight: about 10 % slower at 1024², one thread).
+/// Summing a chunk of 32 values in registers over all taps was tried: the compiler unrolled it
+/// to scalar code, 2–4× slower.
 pub fn run_convolve(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
     let (dims, taps, weights) = Params::new(ctx.params).kernel();
     let src = ctx.field(0);
     let shape = src.shape();
-    let (row_len, ch) = (shape.row_len(), usize::from(shape.channels));
+    let ch = usize::from(shape.channels);
     let (w, h, d) = (
         shape.width() as usize,
         shape.height() as usize,
         shape.depth() as usize,
     );
-    let t = usize::from(taps);
+    let t = usize::from(taps).min(usize::from(crate::codec::MAX_KERNEL_TAPS));
     let half = t.saturating_sub(1) / 2;
     // Kernel axes past the field's are never present (infer checks the dimensions).
     let span = |axis: u8| if axis < dims { t } else { 1 };
     let (tx, ty, tz) = (span(0), span(1), span(2));
     // Tap j of an axis of n samples reads offset (j − half) mod n.
     let offset = |j: usize, n: usize| (j as i64 - half as i64).rem_euclid(n as i64) as usize;
+    // Value i of a row reads value (i + shifts[kx]) mod row_len of its input row.
+    let mut shifts = [0usize; crate::codec::MAX_KERNEL_TAPS as usize];
+    for (kx, s) in shifts.iter_mut().enumerate().take(tx) {
+        *s = offset(kx, w) * ch;
+    }
     let out = ctx.fill_out_rows(|row, o| {
         let (y, z) = (row % h, row / h);
-        o.fill(0.0);
+        // The input row of every (kz, ky) of the kernel, in kernel order.
+        let mut inputs: [&[f32]; MAX_ROWS] = [&[]; MAX_ROWS];
         for kz in 0..tz {
             let sz = (z + offset(kz, d)) % d;
             for ky in 0..ty {
                 let sy = (y + offset(ky, h)) % h;
-                let input = src.row(sy + sz * h);
-                for kx in 0..tx {
+                inputs[kz * ty + ky] = src.row(sy + sz * h);
+            }
+        }
+        let inputs = &inputs[..tz * ty];
+        for (c, values) in o.chunks_mut(CONVOLVE_CHUNK).enumerate() {
+            values.fill(0.0);
+            for (pair, input) in inputs.iter().enumerate() {
+                for (kx, shift) in shifts.iter().enumerate().take(tx) {
                     // Validation guarantees taps^dims weights; a missing one counts as 0.
-                    let wq = weights
-                        .get((kz * ty + ky) * tx + kx)
-                        .copied()
-                        .unwrap_or(0.0);
-                    if wq == 0.0 {
-                        continue;
-                    }
-                    // Sample x reads sample (x + shift) mod w: two contiguous pieces.
-                    let shift = offset(kx, w) * ch;
-                    let (head, tail) = o.split_at_mut(row_len - shift);
-                    for (a, v) in head.iter_mut().zip(&input[shift..]) {
-                        *a += wq * *v;
-                    }
-                    for (a, v) in tail.iter_mut().zip(&input[..shift]) {
-                        *a += wq * *v;
+                    let wq = weights.get(pair * tx + kx).copied().unwrap_or(0.0);
+                    if wq != 0.0 {
+                        add_tap(values, input, c * CONVOLVE_CHUNK + shift, wq);
                     }
                 }
             }
@@ -224,6 +231,28 @@ pub fn run_convolve(ctx: &mut OpCtx<'_>) -> Result<Value, ExecError> {
         keep_alpha(o, src.row(row), shape);
     })?;
     Ok(ctx.wrap(out))
+}
+
+/// Values of a row that [`run_convolve`] sums together: 1 KiB, which stays in the first-level
+/// cache with the pieces of input rows it reads.
+pub const CONVOLVE_CHUNK: usize = 256;
+
+/// Input rows a kernel reads per output row: `taps²` for the largest kernel.
+const MAX_ROWS: usize = (crate::codec::MAX_KERNEL_TAPS as usize).pow(2);
+
+/// `sums[i] += wq · input[(start + i) mod input.len()]` for every `i` (`start < 2·input.len()`,
+/// `sums` no longer than the input): at most two contiguous pieces of the input.
+#[inline]
+fn add_tap(sums: &mut [f32], input: &[f32], start: usize, wq: f32) {
+    let n = input.len();
+    let start = if start >= n { start - n } else { start };
+    let (head, tail) = sums.split_at_mut((n - start).min(sums.len()));
+    for (s, v) in head.iter_mut().zip(&input[start..]) {
+        *s += wq * *v;
+    }
+    for (s, v) in tail.iter_mut().zip(input) {
+        *s += wq * *v;
+    }
 }
 
 #[cfg(test)]
