@@ -2,7 +2,7 @@
 //!
 //! A codec turns a parameter into one or more `f32` *lanes* (a colour has four, a gradient a count
 //! and five per stop). The decoder and the encoder call the same `decode_*` functions, so the value
-//! an editor shows after quantising ([`crate::Encoder::quantise`]) is the exact `f32` the runtime
+//! an editor shows after quantising ([`crate::encode::quantise`]) is the exact `f32` the runtime
 //! computes with (DESIGN.md: "the editor snaps a value to what the bytecode can store").
 //!
 //! | codec        | bytes          | value                                                        |

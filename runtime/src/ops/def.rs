@@ -309,7 +309,7 @@ impl OpCtx<'_> {
     }
 
     /// A new field of the inferred output shape whose rows are written by `kernel(row, values)`,
-    /// in parallel as [`rows`] runs them. As with [`OpCtx::alloc_out_for_overwrite`], the kernel
+    /// in parallel as `rows` runs them. As with [`OpCtx::alloc_out_for_overwrite`], the kernel
     /// must write every value of its rows: what it finds there is unspecified (zeros, or a
     /// reused buffer's values).
     ///
@@ -338,7 +338,7 @@ impl OpCtx<'_> {
     }
 
     /// [`OpCtx::fill_out_rows`] for a kernel that computes blocks of `block_rows` rows,
-    /// `kernel(first_row, values)`, as [`blocks`] runs them.
+    /// `kernel(first_row, values)`, as `blocks` runs them.
     #[inline]
     pub fn fill_out_blocks<F>(&self, block_rows: usize, kernel: F) -> Result<Field, ExecError>
     where
@@ -362,7 +362,7 @@ impl OpCtx<'_> {
     }
 
     /// A new field of the inferred output shape whose rows are pushed front to back by
-    /// `kernel(row, push)`, in parallel as [`rows`] runs them: the memory (fresh, or a reused
+    /// `kernel(row, push)`, in parallel as `rows` runs them: the memory (fresh, or a reused
     /// buffer) is written once, by the kernel, rather than cleared first; values a kernel does
     /// not push are 0. For kernels that compute a chunk of values at a time anyway.
     #[cfg(feature = "fast")]

@@ -533,7 +533,7 @@ const COBWEB_PARAMS: [ParamDef; 18] = elastic_params([
 ]);
 
 /// Every operator, in opcode order: `DECLARED` with the operators whose cargo feature is off
-/// cut off from their code (they keep their entry, see [`gate`]).
+/// cut off from their code (they keep their entry, see `gate`).
 pub static OPS: [OpDef; DECLARED.len()] = gate::compiled_only(DECLARED, gate::MASK);
 
 /// Every operator as declared, in opcode order. Append only: an opcode is never renumbered or
