@@ -22,7 +22,7 @@
 //! and written back unchanged. A file of a newer format version is refused with a clear message;
 //! older versions are migrated step by step (`check_version`).
 //!
-//! Reading goes straight from the text into the graph ([`read`]); a file larger than
+//! Reading goes straight from the text into the graph (`read`); a file larger than
 //! [`MAX_FILE_BYTES`] is refused before it is read, which bounds the memory reading takes to
 //! [`READ_BUDGET_BYTES`]. Links must name nodes that exist, and an input takes one link: a file
 //! that breaks either is refused with the link and the nodes named.
