@@ -87,6 +87,11 @@
 //!   yet 10–20 % slower on the AMD Zen 3 this was measured on (0.46–0.48 against 0.38–0.41 ns per
 //!   sample at 128²–512², x pass alone, three interleaved A/B runs), and it needs a run-time CPU
 //!   check. Raw-pointer stores instead of bounds-checked row slices in the SSE2 kernel: no change.
+//! * Filling and blurring the grey x pass's column buffer in blocks of whole runs (about 512
+//!   columns, 16 KiB, so it stays in the first-level cache; for a 1024-sample row the whole buffer
+//!   is 33 KiB): bit-identical, tested, and no faster (0.646–0.734 against 0.656–0.734 ms for the
+//!   operator at r = 1, 1024², three A/B pairs). The second-level cache streams the buffer fast
+//!   enough.
 
 use alloc::vec::Vec;
 
