@@ -89,9 +89,9 @@
 //!   check. Raw-pointer stores instead of bounds-checked row slices in the SSE2 kernel: no change.
 //! * Filling and blurring the grey x pass's column buffer in blocks of whole runs (about 512
 //!   columns, 16 KiB, so it stays in the first-level cache; for a 1024-sample row the whole buffer
-//!   is 33 KiB): bit-identical, tested, and no faster (0.646–0.734 against 0.656–0.734 ms for the
-//!   operator at r = 1, 1024², three A/B pairs). The second-level cache streams the buffer fast
-//!   enough.
+//!   is 33 KiB): bit-identical, tested, and no faster (blocks 0.656–0.734 ms against 0.646–0.718
+//!   ms for the operator at r = 1, 1024², in the three A/B pairs but one run that hit the host's
+//!   slow mode). The second-level cache streams the buffer fast enough.
 
 use alloc::vec::Vec;
 
