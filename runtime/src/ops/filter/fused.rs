@@ -18,10 +18,10 @@
 //! The second phase runs the chunks: `L` rows within `r` of the chunk's ends come from the halos,
 //! the others from the ring. Each row of `L` is computed exactly once.
 //!
-//! Memory per thread: the ring, a centre row and a row of sums, and two halos (`2r + 1` rows
-//! each; `2t − 1` chunks for `t` threads), ring and halo rows each padded by one cache line
-//! ([`row_stride`]; 7 % faster on 4 KiB rows); [`ring_fits`] sends radii whose ring would outgrow
-//! half the field to the scratch-field passes of `blur.rs`.
+//! Memory per thread: the ring, a centre row and a row of sums, and a halo (`2r + 1` rows) per
+//! chunk (one chunk on one thread, two per thread on several), ring and halo rows each padded by
+//! one cache line ([`row_stride`]; 7 % faster on 4 KiB rows); [`ring_fits`] sends radii whose
+//! ring would outgrow half the field to the scratch-field passes of `blur.rs`.
 //!
 //! Why: as two separate passes the operator read and wrote the whole field twice and needed a
 //! fresh field of scratch, which (page faults for 16 MiB at 1024² RGBA) cost as much as the
@@ -74,8 +74,8 @@ pub fn scratch(w: usize, ch: usize, rx: usize, ry: usize) -> (u64, u64) {
     }
     let halo = (2 * ry + 1) as u64 * padded;
     let own = ring_rows(ry) as u64 * padded + 2 * row + xs;
-    // `2t − 1` chunks: one halo for the first thread, two for each further one.
-    (own + halo, own + 2 * halo)
+    // A halo per chunk: one for one thread; `2t` for `t ≥ 2` threads, within `1 + 3(t − 1)`.
+    (own + halo, own + 3 * halo)
 }
 
 /// One pass in place over `h` rows of `w` samples of `ch` channels: x with radius `rx`, then y
@@ -122,7 +122,11 @@ pub fn pass(
     };
     let runs = h.div_ceil(g.run);
     let threads = par.participants(runs);
-    let chunk_rows = runs.div_ceil((2 * threads - 1).min(runs)) * g.run;
+    // One chunk for one thread; otherwise two per thread, so that the runs split evenly (with
+    // `2t − 1` chunks, 8 runs on 2 threads made chunks of 3, 3 and 2 runs: one thread did 5) and a
+    // thread that the machine slows still leaves work to the other.
+    let wanted = if threads == 1 { 1 } else { 2 * threads };
+    let chunk_rows = runs.div_ceil(wanted.min(runs)) * g.run;
     let chunks = h.div_ceil(chunk_rows);
     let halo_rows = 2 * ry + 1;
     let halo_len = halo_rows * stride;
