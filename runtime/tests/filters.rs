@@ -47,6 +47,15 @@ fn run(name: &str, params: &[P<'_>], inputs: &[&Field], threads: usize) -> Field
     v.field().unwrap().clone()
 }
 
+/// Whether two fields hold the same bits.
+fn same_bits(a: &Field, b: &Field) -> bool {
+    a.shape() == b.shape()
+        && a.data()
+            .iter()
+            .zip(b.data())
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+}
+
 fn blur(radius: f32, passes: f32) -> [P<'static>; 2] {
     [P::Num(radius), P::Num(passes)]
 }
@@ -65,12 +74,11 @@ fn fast_blur_equals_its_reference_bit_for_bit() {
                 let src = noise(shape, 3);
                 let fast = box_blur(src.clone(), radius, passes, Par::new(2)).unwrap();
                 let reference = box_blur_reference(&src, radius, passes);
-                let same = fast
-                    .data()
-                    .iter()
-                    .zip(reference.data())
-                    .all(|(a, b)| a.to_bits() == b.to_bits());
-                assert!(same, "{:?} radius {radius} passes {passes}", shape.size);
+                assert!(
+                    same_bits(&fast, &reference),
+                    "{:?} radius {radius} passes {passes}",
+                    shape.size
+                );
             }
         }
     }
@@ -180,10 +188,12 @@ fn convolve_by_definition(src: &Field, dims: u8, taps: u8, weights: &[f32]) -> F
 
 #[test]
 fn convolve_equals_its_definition_bit_for_bit() {
-    // Rows of every length modulo the kernel's chunk of 32 values, rows shorter than a chunk and
-    // than the kernel (offsets wrapping more than once), every channel count, 1D to 3D kernels.
+    // Rows of one chunk (256 values) exactly, of several with a short last one, rows shorter than
+    // a chunk and than the kernel (offsets wrapping more than once), every channel count, 1D to
+    // 3D kernels.
     let cases: &[(Shape, u8, u8)] = &[
         (Shape::d2(64, 40, 4), 2, 3),
+        (Shape::d2(300, 6, 3), 2, 5),
         (Shape::d2(37, 29, 1), 2, 5),
         (Shape::d2(13, 9, 3), 2, 7),
         (Shape::d2(3, 5, 2), 2, 7),
@@ -215,13 +225,8 @@ fn convolve_equals_its_definition_bit_for_bit() {
         let want = convolve_by_definition(&src, dims, taps, &lanes[2..]);
         for threads in [1, 3] {
             let got = run("convolve", &kernel, &[&src], threads);
-            let same = got
-                .data()
-                .iter()
-                .zip(want.data())
-                .all(|(a, b)| a.to_bits() == b.to_bits());
             assert!(
-                same,
+                same_bits(&got, &want),
                 "case {i} {shape:?} dims {dims} taps {taps} threads {threads}"
             );
         }

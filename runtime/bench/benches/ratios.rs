@@ -408,6 +408,14 @@ impl Plan {
         });
     }
 
+    /// [`Plan::ratio`] of a one-thread and a two-thread case (reported with the run's steal time).
+    fn two_threads(&mut self, what: impl Into<String>, one: usize, two: usize, target: f64) {
+        self.ratio(what, one, two, target);
+        if let Some(r) = self.ratios.last_mut() {
+            r.threads = true;
+        }
+    }
+
     fn percent(&mut self, what: impl Into<String>, slow: usize, fast: usize, target: f64) {
         self.ratios.push(Ratio {
             what: what.into(),
@@ -423,10 +431,7 @@ impl Plan {
     fn threads(&mut self, what: &str, make: impl Fn(usize) -> Pending) -> usize {
         let one = self.add(make(1));
         let two = self.add(make(2));
-        self.ratio(format!("{what}: 2 threads vs 1"), one, two, 1.8);
-        if let Some(r) = self.ratios.last_mut() {
-            r.threads = true;
-        }
+        self.two_threads(format!("{what}: 2 threads vs 1"), one, two, 1.8);
         one
     }
 }
@@ -539,26 +544,20 @@ fn plan() -> Plan {
     // memory-bound operator's two-thread ratio on this machine.
     let copy1 = p.add(memcpy_threads("memcpy rgba in blocks t1", rgba, 1));
     let copy2 = p.add(memcpy_threads("memcpy rgba in blocks t2", rgba, 2));
-    p.ratio(
+    p.two_threads(
         "memcpy rgba in an operator's blocks: 2 threads vs 1 (no target: the memory-bound ceiling)",
         copy1,
         copy2,
         0.0,
     );
-    if let Some(r) = p.ratios.last_mut() {
-        r.threads = true;
-    }
     let compute1 = p.add(compute_threads("compute-only loop t1", 1));
     let compute2 = p.add(compute_threads("compute-only loop t2", 2));
-    p.ratio(
+    p.two_threads(
         "a compute-only loop: 2 threads vs 1 (no target: the compute-bound ceiling)",
         compute1,
         compute2,
         0.0,
     );
-    if let Some(r) = p.ratios.last_mut() {
-        r.threads = true;
-    }
     for (shape, copy, name, radii) in [
         (grey, memcpy_grey, "grey", &[1, 4, 16, 64][..]),
         (rgba, memcpy_rgba, "rgba", &[1, 4, 16, 64]),

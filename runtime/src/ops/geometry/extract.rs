@@ -46,6 +46,7 @@ use crate::exec::{ExecError, ExecErrorKind};
 use crate::field::Mesh;
 use crate::par::Par;
 
+use super::around;
 use super::batch::{Batch, Consts};
 #[cfg(feature = "fast")]
 use super::bits::{case, crossings, mixed, signs_of_row};
@@ -423,18 +424,7 @@ impl Extract<'_> {
             ];
         }
         let row = (z * h + y) * w;
-        let (xm, xp) = (
-            if x == 0 { w - 1 } else { x - 1 },
-            if x + 1 == w { 0 } else { x + 1 },
-        );
-        let (ym, yp) = (
-            if y == 0 { h - 1 } else { y - 1 },
-            if y + 1 == h { 0 } else { y + 1 },
-        );
-        let (zm, zp) = (
-            if z == 0 { d - 1 } else { z - 1 },
-            if z + 1 == d { 0 } else { z + 1 },
-        );
+        let ((xm, xp), (ym, yp), (zm, zp)) = (around(x, w), around(y, h), around(z, d));
         [
             dens[row + xp] - dens[row + xm],
             dens[(z * h + yp) * w + x] - dens[(z * h + ym) * w + x],

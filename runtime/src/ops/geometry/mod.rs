@@ -50,6 +50,15 @@ pub use volume::{falloff, noise_1d, threshold, tunnel, tunnel_curve};
 const ONLY_2D: u8 = 0b010;
 const ONLY_3D: u8 = 0b100;
 
+/// The neighbours of index `i` on an axis of `n` samples, with wrap: `(i − 1, i + 1) mod n`.
+#[inline(always)]
+fn around(i: usize, n: usize) -> (usize, usize) {
+    (
+        if i == 0 { n - 1 } else { i - 1 },
+        if i + 1 == n { 0 } else { i + 1 },
+    )
+}
+
 fn require_dims(ty: &ValueType, allowed: u8) -> Result<(), TypeError> {
     let found = ty.shape.dims;
     if allowed >> (found.saturating_sub(1)) & 1 == 1 {

@@ -16,6 +16,7 @@ use crate::field::{Field, Mesh};
 use crate::ops::def::new_vec;
 use crate::par::Par;
 
+use super::around;
 use super::normals::{NormalMode, apply, normalised};
 
 /// Triangles of the terrain of a `w × h` map.
@@ -45,36 +46,18 @@ pub fn terrain(
 #[cfg(not(feature = "fast"))]
 fn terrain_serial(map: &Field, scale: f32, mode: NormalMode) -> Result<Mesh, ExecError> {
     let oom = super::super::def::oom;
-    let s = map.shape();
-    let (w, h) = (s.width() as usize, s.height() as usize);
-    let ch = usize::from(s.channels);
-    let height = |i: usize, j: usize| map.grey_at((j * w + i) * ch);
-    let n = w.max(h) as f32;
+    let v = Vertices::new(map, scale);
+    let (w, h) = (v.w, v.h);
     let mut mesh = Mesh::default();
     let count = w * h;
     mesh.positions.try_reserve_exact(count).map_err(|_| oom())?;
     mesh.normals.try_reserve_exact(count).map_err(|_| oom())?;
     mesh.uvs.try_reserve_exact(count).map_err(|_| oom())?;
-    let half = scale * n * 0.5;
     for j in 0..h {
-        let (jm, jp) = (
-            if j == 0 { h - 1 } else { j - 1 },
-            if j + 1 == h { 0 } else { j + 1 },
-        );
         for i in 0..w {
-            let (im, ip) = (
-                if i == 0 { w - 1 } else { i - 1 },
-                if i + 1 == w { 0 } else { i + 1 },
-            );
-            mesh.positions
-                .push([i as f32 / n, scale * height(i, j), j as f32 / n]);
-            mesh.uvs.push([i as f32 / w as f32, j as f32 / h as f32]);
-            let g = [
-                -half * (height(ip, j) - height(im, j)),
-                1.0,
-                -half * (height(i, jp) - height(i, jm)),
-            ];
-            mesh.normals.push(normalised(g).unwrap_or([0.0, 1.0, 0.0]));
+            mesh.positions.push(v.position(i, j));
+            mesh.uvs.push(v.uv(i, j));
+            mesh.normals.push(v.normal(i, j));
         }
     }
     let tris = triangle_count(w as u64, h as u64) as usize;
@@ -83,10 +66,7 @@ fn terrain_serial(map: &Field, scale: f32, mode: NormalMode) -> Result<Mesh, Exe
         .map_err(|_| oom())?;
     for j in 0..h.saturating_sub(1) {
         for i in 0..w - 1 {
-            let a = (j * w + i) as u32;
-            let b = a + w as u32;
-            let (c, d) = (a + 1, b + 1);
-            mesh.indices.extend_from_slice(&[a, b, c, c, b, d]);
+            mesh.indices.extend_from_slice(&quad(w, i, j));
         }
     }
     apply(&mut mesh, mode)?;
@@ -103,40 +83,24 @@ fn terrain_parallel(
 ) -> Result<Mesh, ExecError> {
     let s = map.shape();
     let (w, h) = (s.width().max(1) as usize, s.height().max(1) as usize);
-    let ch = usize::from(s.channels);
-    let height = |i: usize, j: usize| map.grey_at((j * w + i) * ch);
-    let n = w.max(h) as f32;
-    let half = scale * n * 0.5;
+    let v = Vertices::new(map, scale);
     // About 4096 vertices per block.
     let rows = (4096 / w).max(1);
     let count = w * h;
     let mut mesh = Mesh {
         positions: new_vec(par, count, rows * w, [0.0; 3], |b, block| {
-            grid(w, b * rows, block, |i, j, v: &mut [f32; 3]| {
-                *v = [i as f32 / n, scale * height(i, j), j as f32 / n];
+            grid(w, b * rows, block, |i, j, p: &mut [f32; 3]| {
+                *p = v.position(i, j)
             });
         })?,
         uvs: new_vec(par, count, rows * w, [0.0; 2], |b, block| {
-            grid(w, b * rows, block, |i, j, v: &mut [f32; 2]| {
-                *v = [i as f32 / w as f32, j as f32 / h as f32];
+            grid(w, b * rows, block, |i, j, uv: &mut [f32; 2]| {
+                *uv = v.uv(i, j)
             });
         })?,
         normals: new_vec(par, count, rows * w, [0.0; 3], |b, block| {
-            grid(w, b * rows, block, |i, j, v: &mut [f32; 3]| {
-                let (im, ip) = (
-                    if i == 0 { w - 1 } else { i - 1 },
-                    if i + 1 == w { 0 } else { i + 1 },
-                );
-                let (jm, jp) = (
-                    if j == 0 { h - 1 } else { j - 1 },
-                    if j + 1 == h { 0 } else { j + 1 },
-                );
-                let g = [
-                    -half * (height(ip, j) - height(im, j)),
-                    1.0,
-                    -half * (height(i, jp) - height(i, jm)),
-                ];
-                *v = normalised(g).unwrap_or([0.0, 1.0, 0.0]);
+            grid(w, b * rows, block, |i, j, n: &mut [f32; 3]| {
+                *n = v.normal(i, j)
             });
         })?,
         ..Mesh::default()
@@ -146,17 +110,77 @@ fn terrain_parallel(
     let tris = triangle_count(w as u64, h as u64) as usize;
     mesh.indices = new_vec(par, 3 * tris, rows * 6 * quads, 0u32, |b, block| {
         for (r, row) in block.chunks_mut((6 * quads).max(1)).enumerate() {
-            let j = b * rows + r;
             for (i, q) in row.chunks_exact_mut(6).enumerate() {
-                let a = (j * w + i) as u32;
-                let b = a + w as u32;
-                let (c, d) = (a + 1, b + 1);
-                q.copy_from_slice(&[a, b, c, c, b, d]);
+                q.copy_from_slice(&quad(w, i, b * rows + r));
             }
         }
     })?;
     apply(&mut mesh, mode)?;
     Ok(mesh)
+}
+
+/// The values of the vertex of each sample (see the module docs), one definition for both loops.
+struct Vertices<'a> {
+    map: &'a Field,
+    w: usize,
+    h: usize,
+    ch: usize,
+    /// The map's larger side.
+    n: f32,
+    scale: f32,
+}
+
+impl<'a> Vertices<'a> {
+    fn new(map: &'a Field, scale: f32) -> Self {
+        let s = map.shape();
+        let (w, h) = (s.width().max(1) as usize, s.height().max(1) as usize);
+        Vertices {
+            map,
+            w,
+            h,
+            ch: usize::from(s.channels),
+            n: w.max(h) as f32,
+            scale,
+        }
+    }
+
+    #[inline]
+    fn height(&self, i: usize, j: usize) -> f32 {
+        self.map.grey_at((j * self.w + i) * self.ch)
+    }
+
+    #[inline]
+    fn position(&self, i: usize, j: usize) -> [f32; 3] {
+        let n = self.n;
+        [i as f32 / n, self.scale * self.height(i, j), j as f32 / n]
+    }
+
+    #[inline]
+    fn uv(&self, i: usize, j: usize) -> [f32; 2] {
+        [i as f32 / self.w as f32, j as f32 / self.h as f32]
+    }
+
+    #[inline]
+    fn normal(&self, i: usize, j: usize) -> [f32; 3] {
+        let half = self.scale * self.n * 0.5;
+        let ((im, ip), (jm, jp)) = (around(i, self.w), around(j, self.h));
+        let g = [
+            -half * (self.height(ip, j) - self.height(im, j)),
+            1.0,
+            -half * (self.height(i, jp) - self.height(i, jm)),
+        ];
+        normalised(g).unwrap_or([0.0, 1.0, 0.0])
+    }
+}
+
+/// The six indices of grid square `(i, j)` of a grid `w` vertices wide: two triangles,
+/// counter-clockwise seen from above.
+#[inline]
+fn quad(w: usize, i: usize, j: usize) -> [u32; 6] {
+    let a = (j * w + i) as u32;
+    let b = a + w as u32;
+    let (c, d) = (a + 1, b + 1);
+    [a, b, c, c, b, d]
 }
 
 /// Calls `f(i, j, value)` for each value of a block of whole rows of `w` values, the first of
